@@ -69,7 +69,7 @@ _f = float   # coerce int / float32 arguments: no-op for float64 in compiled cod
 # orient2d
 # ===========================================================================
 
-@njit
+@njit(refcount=False)
 def orient2d_fast(ax, ay, bx, by, cx, cy):
     """Non-robust orient2d: ``(a - c) x (b - c)`` in plain float64.
 
@@ -130,7 +130,7 @@ def _orient2d_adapt(ax, ay, bx, by, cx, cy, detsum):
     return sign_safe_value(dlen, d)
 
 
-@njit
+@njit(refcount=False)
 def orient2d(ax, ay, bx, by, cx, cy):
     """Exact orientation of three points in the plane.
 
@@ -167,7 +167,7 @@ def orient2d(ax, ay, bx, by, cx, cy):
 # incircle
 # ===========================================================================
 
-@njit
+@njit(refcount=False)
 def incircle_fast(ax, ay, bx, by, cx, cy, dx, dy):
     """Non-robust incircle in plain float64 (same expression as stage A).
 
@@ -244,7 +244,7 @@ def _incircle_adapt(ax, ay, bx, by, cx, cy, dx, dy, permanent):
     return incircle_exact(ax, ay, bx, by, cx, cy, dx, dy)
 
 
-@njit
+@njit(refcount=False)
 def incircle(ax, ay, bx, by, cx, cy, dx, dy):
     """Exact in-circle test.
 
@@ -299,7 +299,7 @@ def incircle(ax, ay, bx, by, cx, cy, dx, dy):
 # orient3d
 # ===========================================================================
 
-@njit
+@njit(refcount=False)
 def orient3d_fast(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz):
     """Non-robust orient3d in plain float64 (``det(a-d, b-d, c-d)``)."""
     adx = ax - dx
@@ -375,7 +375,7 @@ def _orient3d_adapt(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz, permanent):
     return orient3d_exact(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz)
 
 
-@njit
+@njit(refcount=False)
 def orient3d(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz):
     """Exact orientation of four points in space (Shewchuk's convention).
 
@@ -429,7 +429,7 @@ def orient3d(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz):
 # insphere
 # ===========================================================================
 
-@njit
+@njit(refcount=False)
 def insphere_fast(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz,
                   ex, ey, ez):
     """Non-robust insphere in plain float64 (same expression as stage A)."""
@@ -594,7 +594,7 @@ def _insphere_adapt(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz,
                           ex, ey, ez)
 
 
-@njit
+@njit(refcount=False)
 def insphere(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz, ex, ey, ez):
     """Exact in-sphere test.
 

@@ -61,7 +61,7 @@ ISPERRBOUND_C = (71.0 + 1408.0 * EPSILON) * EPSILON * EPSILON
 # Error-free transforms of two doubles.
 # ---------------------------------------------------------------------------
 
-@njit(SIG_2F_2F)
+@njit(SIG_2F_2F, refcount=False)
 def fast_two_sum(a, b):
     """Fast-Two-Sum: ``(x, y)`` with ``x = fl(a + b)`` and ``x + y == a + b``.
 
@@ -74,7 +74,7 @@ def fast_two_sum(a, b):
     return x, y
 
 
-@njit(SIG_2F_2F)
+@njit(SIG_2F_2F, refcount=False)
 def two_sum(a, b):
     """Two-Sum (Knuth): ``(x, y)`` with ``x = fl(a + b)`` and ``x + y == a + b``.
 
@@ -92,7 +92,7 @@ def two_sum(a, b):
     return x, y
 
 
-@njit("float64(float64, float64, float64)")
+@njit("float64(float64, float64, float64)", refcount=False)
 def two_diff_tail(a, b, x):
     """The rounding error ``(a - b) - x`` of ``x = fl(a - b)``, exactly.
 
@@ -106,7 +106,7 @@ def two_diff_tail(a, b, x):
     return a_roundoff + b_roundoff
 
 
-@njit("UniTuple(float64, 2)(float64)")
+@njit("UniTuple(float64, 2)(float64)", refcount=False)
 def split(a):
     """Split (Dekker): ``(hi, lo)`` with ``hi + lo == a``, each half fitting
     in 26 bits of significand (the sign of ``lo`` carries the 27th bit), so
@@ -120,7 +120,7 @@ def split(a):
     return hi, lo
 
 
-@njit(SIG_2F_2F)
+@njit(SIG_2F_2F, refcount=False)
 def two_product(a, b):
     """Two-Product (Dekker/Veltkamp): ``(x, y)`` with ``x = fl(a * b)`` and
     ``x + y == a * b`` exactly (barring underflow/overflow).
@@ -139,7 +139,7 @@ def two_product(a, b):
     return x, y
 
 
-@njit("UniTuple(float64, 2)(float64, float64, float64, float64)")
+@njit("UniTuple(float64, 2)(float64, float64, float64, float64)", refcount=False)
 def two_product_presplit(a, b, b_hi, b_lo):
     """Two-Product where ``b`` has already been split into ``(b_hi, b_lo)``."""
     x = a * b
@@ -151,7 +151,7 @@ def two_product_presplit(a, b, b_hi, b_lo):
     return x, y
 
 
-@njit("UniTuple(float64, 4)(float64, float64, float64, float64)")
+@njit("UniTuple(float64, 4)(float64, float64, float64, float64)", refcount=False)
 def two_two_diff(a1, a0, b1, b0):
     """``(a1 + a0) - (b1 + b0)`` as a 4-component expansion ``(x0, x1, x2, x3)``
     (increasing magnitude, possibly with zero components).
@@ -169,7 +169,7 @@ def two_two_diff(a1, a0, b1, b0):
     return x0, x1, x2, x3
 
 
-@njit("intp(float64, float64, float64, float64, float64[::1])")
+@njit("intp(float64, float64, float64, float64, float64[::1])", refcount=False)
 def two_two_diff_into(a1, a0, b1, b0, h):
     """:func:`two_two_diff` written into ``h[0:4]``; returns 4."""
     x0, x1, x2, x3 = two_two_diff(a1, a0, b1, b0)
@@ -180,7 +180,7 @@ def two_two_diff_into(a1, a0, b1, b0, h):
     return 4
 
 
-@njit("intp(float64, float64, float64, float64, float64[::1])")
+@njit("intp(float64, float64, float64, float64, float64[::1])", refcount=False)
 def cross_product_into(ax, ay, bx, by, h):
     """``ax * by - bx * ay`` exactly, as a 4-component expansion in ``h[0:4]``.
 
@@ -195,7 +195,7 @@ def cross_product_into(ax, ay, bx, by, h):
 # Expansion arithmetic.
 # ---------------------------------------------------------------------------
 
-@njit
+@njit(refcount=False)
 def grow_expansion_zeroelim(elen, e, b, h):
     """Grow-Expansion: ``h = e + b`` for an expansion ``e`` and a double ``b``.
 
@@ -217,7 +217,7 @@ def grow_expansion_zeroelim(elen, e, b, h):
     return hindex
 
 
-@njit("intp(intp, float64[::1], intp, float64[::1], float64[::1])")
+@njit("intp(intp, float64[::1], intp, float64[::1], float64[::1])", refcount=False)
 def fast_expansion_sum_zeroelim(elen, e, flen, f, h):
     """Fast-Expansion-Sum with zero elimination: ``h = e + f``.
 
@@ -283,7 +283,7 @@ def fast_expansion_sum_zeroelim(elen, e, flen, f, h):
     return hindex
 
 
-@njit("intp(intp, float64[::1], float64, float64[::1])")
+@njit("intp(intp, float64[::1], float64, float64[::1])", refcount=False)
 def scale_expansion_zeroelim(elen, e, b, h):
     """Scale-Expansion with zero elimination: ``h = b * e`` exactly.
 
@@ -314,7 +314,7 @@ def scale_expansion_zeroelim(elen, e, b, h):
     return hindex
 
 
-@njit("float64(intp, float64[::1])")
+@njit("float64(intp, float64[::1])", refcount=False)
 def estimate(elen, e):
     """Approximate value of an expansion: the float sum of its components
     (smallest first).  Its error is less than one ulp of the value for a
@@ -325,7 +325,7 @@ def estimate(elen, e):
     return q
 
 
-@njit("float64(intp, float64[::1])")
+@njit("float64(intp, float64[::1])", refcount=False)
 def sign_safe_value(elen, e):
     """The value of a (zero-eliminated, nonoverlapping) expansion as one
     double, with the exact sign.

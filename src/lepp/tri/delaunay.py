@@ -61,7 +61,7 @@ def insertion_order(xy):
 
 
 # --------------------------------------------------------------------------- location
-@njit
+@njit(refcount=False)
 def _settle(P, V, e0, nzero, zedge, px, py):
     """Where (px, py) is in the triangle of e0, given that no edge has it strictly on the
     right and `nzero` edges (the last one `zedge`) have it on their line."""
@@ -78,7 +78,7 @@ def _settle(P, V, e0, nzero, zedge, px, py):
     return zedge, 1
 
 
-@njit
+@njit(refcount=False)
 def locate(P, V, TW, ALIVE, px, py, start, n_tri):
     """Walk from half-edge `start` to the triangle containing (px, py).
 
@@ -141,7 +141,7 @@ def locate(P, V, TW, ALIVE, px, py, start, n_tri):
     return start, -2
 
 
-@njit
+@njit(refcount=False)
 def locate_scan(P, V, ALIVE, px, py, n_tri):
     """Brute-force location (fallback); same result codes as locate."""
     for t in range(n_tri):
@@ -169,7 +169,7 @@ def locate_scan(P, V, ALIVE, px, py, n_tri):
 
 
 # --------------------------------------------------------------------------- legalise
-@njit
+@njit(refcount=False)
 def legalize_around(P, V, TW, C, VE, p, stack, nstack):
     """Lawson flips after inserting vertex p.
 
@@ -204,7 +204,7 @@ def legalize_around(P, V, TW, C, VE, p, stack, nstack):
     return flips
 
 
-@njit
+@njit(refcount=False)
 def insert_point(P, V, TW, C, VE, ALIVE, p, e, where, n_tri, stack):
     """Insert vertex p located at (e, where) as returned by locate; return new n_tri.
 
@@ -235,7 +235,7 @@ def insert_point(P, V, TW, C, VE, ALIVE, p, e, where, n_tri, stack):
     return n_tri + used
 
 
-@njit
+@njit(refcount=False)
 def init_bounding(V, TW, ALIVE, VE):
     """The bounding triangle (vertices 0, 1, 2, counter-clockwise) as the whole mesh."""
     V[0] = 0
@@ -280,7 +280,7 @@ def insert_vertices(P, V, TW, C, VE, ALIVE, order, dup, n_tri, start):
     return n_tri, OK
 
 
-@njit
+@njit(refcount=False)
 def build_delaunay(P, V, TW, C, VE, ALIVE, order, dup):
     """Delaunay triangulation of the vertices `order` inside the bounding triangle P[0:3].
 

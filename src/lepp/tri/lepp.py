@@ -10,14 +10,14 @@ from ..predicates import orient2d
 from .mesh import nxt, prv
 
 
-@njit
+@njit(refcount=False)
 def _len2(P, a, b):
     dx = P[b, 0] - P[a, 0]
     dy = P[b, 1] - P[a, 1]
     return dx * dx + dy * dy
 
 
-@njit
+@njit(refcount=False)
 def _longer(l1, a1, b1, l2, a2, b2):
     """Edge 1 strictly longer than edge 2 in the fixed total order (length, ids)."""
     if l1 != l2:
@@ -31,7 +31,7 @@ def _longer(l1, a1, b1, l2, a2, b2):
     return hi1 > hi2
 
 
-@njit
+@njit(refcount=False)
 def _extreme_edge(P, V, t, longest):
     """Half-edge of the longest (or shortest) edge of triangle t in the total order."""
     e = 3 * t
@@ -52,19 +52,19 @@ def _extreme_edge(P, V, t, longest):
     return best
 
 
-@njit
+@njit(refcount=False)
 def longest_edge(P, V, t):
     """Half-edge of the longest edge of triangle t (total order)."""
     return _extreme_edge(P, V, t, True)
 
 
-@njit
+@njit(refcount=False)
 def shortest_edge(P, V, t):
     """Half-edge of the shortest edge of triangle t (total order)."""
     return _extreme_edge(P, V, t, False)
 
 
-@njit
+@njit(refcount=False)
 def lepp_terminal(P, V, TW, C, t):
     """Follow LEPP(t).  Returns (t_star, e_term, pair, around):
 
@@ -96,7 +96,7 @@ def lepp_terminal(P, V, TW, C, t):
         cur = nb
 
 
-@njit
+@njit(refcount=False)
 def _max_angle_cos_ok(P, a, b, c):
     """True when every angle of (a, b, c) is <= 120 degrees (cos >= -1/2)."""
     for k in range(3):
@@ -116,7 +116,7 @@ def _max_angle_cos_ok(P, a, b, c):
     return True
 
 
-@njit
+@njit(refcount=False)
 def split_position(P, APEX, a, b):
     """Where to split edge a-b: its midpoint, or a concentric-shell point when exactly one
     end is the apex of a small input angle (power-of-two distance from the apex, as
@@ -137,7 +137,7 @@ def split_position(P, APEX, a, b):
     return ax + r * (bx - ax), ay + r * (by - ay)
 
 
-@njit
+@njit(refcount=False)
 def choose_point(P, V, TW, C, APEX, t, centroid):
     """The point the Backward-LE-Delaunay improvement of t inserts next.
 
@@ -207,7 +207,7 @@ def choose_point(P, V, TW, C, APEX, t, centroid):
     return 0, e, px, py
 
 
-@njit
+@njit(refcount=False)
 def _encroached(P, V, TW, C, e, px, py):
     """The longest constrained edge of the triangles of e and of its twin whose diametral
     circle holds (px, py) strictly, or -1."""

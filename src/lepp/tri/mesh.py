@@ -32,19 +32,19 @@ HULL = -2
 SUPER = 3  # number of bounding-triangle vertices stored before the input vertices
 
 
-@njit
+@njit(refcount=False)
 def nxt(e):
     """The next half-edge of e's triangle (counter-clockwise)."""
     return e - 2 if e % 3 == 2 else e + 1
 
 
-@njit
+@njit(refcount=False)
 def prv(e):
     """The previous half-edge of e's triangle."""
     return e + 2 if e % 3 == 0 else e - 1
 
 
-@njit
+@njit(refcount=False)
 def find_edge(V, TW, VE, u, v):
     """Half-edge u -> v, or NONE.  Rotates around u (both ways past boundaries)."""
     start = VE[u]

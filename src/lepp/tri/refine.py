@@ -32,7 +32,7 @@ ANGLE = 0
 ASPECT = 1
 
 
-@njit
+@njit(refcount=False)
 def tri_quality(P, V, t):
     """(sin^2 of the smallest angle, longest^2, twice the area, index of the min corner).
 
@@ -60,7 +60,7 @@ def tri_quality(P, V, t):
     return s2, lmax, area2, corner
 
 
-@njit
+@njit(refcount=False)
 def wedge_angle(P, V, TW, C, t, k):
     """Angle (radians) of the domain wedge at corner k of t between constrained edges."""
     v = V[3 * t + k]
@@ -93,7 +93,7 @@ def wedge_angle(P, V, TW, C, t, k):
     return ang
 
 
-@njit
+@njit(refcount=False)
 def _shortest_edge_across_apex(P, V, APEX, VSEG, SEGEND, t):
     """The shortest edge of t joins points of two input segments that meet at the apex
     of a small input angle.  Splitting such a triangle only rebuilds it closer to the
@@ -121,7 +121,7 @@ def _shortest_edge_across_apex(P, V, APEX, VSEG, SEGEND, t):
     return False
 
 
-@njit
+@njit(refcount=False)
 def badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, crit, bound, e_rad):
     """(bad, key, exempt) of triangle t.  key: smaller is worse (ordered variant)."""
     s2, lmax, area2, corner = tri_quality(P, V, t)
@@ -167,7 +167,7 @@ def badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, crit, bound, e_rad):
     return qbad or abad, key, exempt
 
 
-@njit
+@njit(refcount=False)
 def _heap_push(HK, HT, HS, size, key, t, sig):
     i = size
     HK[i] = key
@@ -184,7 +184,7 @@ def _heap_push(HK, HT, HS, size, key, t, sig):
     return size + 1
 
 
-@njit
+@njit(refcount=False)
 def _heap_pop(HK, HT, HS, size):
     t = HT[0]
     sig = HS[0]
@@ -211,7 +211,7 @@ def _heap_pop(HK, HT, HS, size):
     return t, sig, key, size
 
 
-@njit
+@njit(refcount=False)
 def signature(V, t):
     """A key of the vertex triple of slot t (slot reuse: 't still exists' check)."""
     a = np.int64(V[3 * t])
@@ -223,7 +223,7 @@ def signature(V, t):
     return (lo * 2654435761 + mid) * 40503 + hi * 97 + lo
 
 
-@njit
+@njit(refcount=False)
 def enqueue(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, t, crit, bound, e_rad):
     """Queue triangle t if it is bad.  Shape-bad triangles go to the primary queue (a heap
     keyed by quality for the ordered variant, a FIFO ring otherwise); triangles bad only
@@ -259,12 +259,12 @@ def enqueue(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, order
         CT[3] = size + 1
 
 
-@njit
+@njit(refcount=False)
 def _ccw(P, a, b, px, py):
     return orient2d(P[a, 0], P[a, 1], P[b, 0], P[b, 1], px, py) > 0.0
 
 
-@njit
+@njit(refcount=False)
 def insertion_valid(P, V, TW, mode, e, px, py):
     """Every triangle the insertion makes is strictly counter-clockwise (exact test).
 
@@ -291,7 +291,7 @@ def insertion_valid(P, V, TW, mode, e, px, py):
     return True
 
 
-@njit
+@njit(refcount=False)
 def insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, mode, e, px, py, stack):
     """Insert (px, py) by splitting edge e (mode 0) or triangle e // 3 (mode 1)."""
     n_tri = CT[0]
@@ -334,7 +334,7 @@ def insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, mode, e, px, py, stac
     return p
 
 
-@njit
+@njit(refcount=False)
 def star_of(V, TW, VE, p, out):
     """Triangles around vertex p into `out`; returns their count."""
     start = VE[p]
@@ -365,7 +365,7 @@ def star_of(V, TW, VE, p, out):
     return min(n, out.shape[0])
 
 
-@njit
+@njit(refcount=False)
 def angle_bin(P, V, t, e_deg):
     """(smallest angle of t in degrees, its trace bin: 0 [0,10), 1 [10,20), 2 [20,e), 3)."""
     s2 = tri_quality(P, V, t)[0]
@@ -379,7 +379,7 @@ def angle_bin(P, V, t, e_deg):
     return ang, 3
 
 
-@njit
+@njit(refcount=False)
 def _after_insert(P, V, TW, C, VE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, crit, bound,
                   e_rad, p, starbuf, BIN, hist, e_deg, TK, TT, TS, tracing):
     ns = star_of(V, TW, VE, p, starbuf)
@@ -400,7 +400,7 @@ def _after_insert(P, V, TW, C, VE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS,
                 CT[7] = 1
 
 
-@njit
+@njit(refcount=False)
 def trace_min(V, ALIVE, TK, TT, TS, CT):
     """Current smallest angle: the top of the trace heap after dropping stale entries."""
     while CT[9] > 0:
@@ -411,7 +411,7 @@ def trace_min(V, ALIVE, TK, TT, TS, CT):
     return 90.0
 
 
-@njit
+@njit(refcount=False)
 def _too_short(P, V, e, min_len2):
     a = V[e]
     b = V[nxt(e)]
@@ -420,7 +420,7 @@ def _too_short(P, V, e, min_len2):
     return dx * dx + dy * dy < min_len2
 
 
-@njit
+@njit(refcount=False)
 def refine_kernel(P, V, TW, C, VE, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, variant,
                   centroid,
                   crit, bound, e_rad, max_v, max_t, per_target, chunk, stack, starbuf,
@@ -516,7 +516,7 @@ def refine_kernel(P, V, TW, C, VE, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, 
     return DONE
 
 
-@njit
+@njit(refcount=False)
 def scan_bad(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, n_tri, crit, bound, e_rad, out, exempt_out):
     """Slots of the bad triangles (into `out`) and the exempt ones (into exempt_out)."""
     n = 0
@@ -534,7 +534,7 @@ def scan_bad(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, n_tri, crit, bound, e
     return n, m
 
 
-@njit
+@njit(refcount=False)
 def all_triangles_round(P, V, TW, C, VE, ALIVE, APEX, VSEG, SEGEND, AMAX, CT, bad, nbad, centroid,
                         max_v, max_t, stack, MODE, PX, PY, EU, EW, EZ, min_len2):
     """All-triangles variant (paper sec. 7), one round: the LEPP point of every bad
@@ -567,7 +567,7 @@ def all_triangles_round(P, V, TW, C, VE, ALIVE, APEX, VSEG, SEGEND, AMAX, CT, ba
     return done
 
 
-@njit
+@njit(refcount=False)
 def fill_queue(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, n_tri, crit,
                bound, e_rad):
     """(Re)build the queues of bad triangles from scratch."""
@@ -582,7 +582,7 @@ def fill_queue(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS,
                 e_rad)
 
 
-@njit
+@njit(refcount=False)
 def init_trace(P, V, ALIVE, n_tri, e_deg, BIN, hist, TK, TT, TS, CT):
     """Angle bins of every triangle and the heap of smallest angles (trace=True)."""
     hist[:] = 0
@@ -598,7 +598,7 @@ def init_trace(P, V, ALIVE, n_tri, e_deg, BIN, hist, TK, TT, TS, CT):
             CT[9] = _heap_push(TK, TT, TS, CT[9], ang, t, signature(V, t))
 
 
-@njit
+@njit(refcount=False)
 def quality_summary(P, V, ALIVE, n_tri, e_deg):
     """(smallest angle in degrees, counts in [0,10), [10,20), [20,e)) over alive triangles.
 
@@ -645,7 +645,7 @@ def find_apexes(P, V, TW, C, ALIVE, n_tri, shell_rad, APEX):
                     APEX[v] = 1
 
 
-@njit
+@njit(refcount=False)
 def progress_measure(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, n_tri, crit, bound, e_rad):
     """Work still to do, for stall detection: (shape-bad triangles, the largest area over
     its bound, the summed area over bound of the triangles above their bound).  The run

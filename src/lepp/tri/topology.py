@@ -9,14 +9,14 @@ from .._jit import njit
 from .mesh import nxt, prv
 
 
-@njit
+@njit(refcount=False)
 def _link(TW, e, f):
     TW[e] = f
     if f >= 0:
         TW[f] = e
 
 
-@njit
+@njit(refcount=False)
 def flip(V, TW, C, VE, e):
     """Flip the edge of half-edge e (which must have a twin and a convex quad).
 
@@ -81,7 +81,7 @@ def flip(V, TW, C, VE, e):
     VE[b] = e1 + 1
 
 
-@njit
+@njit(refcount=False)
 def split_triangle(V, TW, C, VE, ALIVE, t, t1, t2, p):
     """Insert vertex p inside triangle t, using free slots t1 and t2.
 
@@ -132,7 +132,7 @@ def split_triangle(V, TW, C, VE, ALIVE, t, t1, t2, p):
     VE[c] = g
 
 
-@njit
+@njit(refcount=False)
 def split_edge(V, TW, C, VE, ALIVE, e, t2, t3, p):
     """Insert vertex p on the edge of half-edge e, using free slots t2 (and t3).
 
