@@ -280,11 +280,11 @@ def insert_vertices(P, V, TW, C, VE, ALIVE, order, dup, n_tri, start):
     return n_tri, OK
 
 
-@njit(refcount=False)
 def build_delaunay(P, V, TW, C, VE, ALIVE, order, dup):
     """Delaunay triangulation of the vertices `order` inside the bounding triangle P[0:3].
 
-    Returns (n_tri, code); see insert_vertices.
+    Returns (n_tri, code); see insert_vertices.  Plain Python: two calls, nothing to
+    compile.
     """
     n_tri = init_bounding(V, TW, ALIVE, VE)
-    return insert_vertices(P, V, TW, C, VE, ALIVE, order, dup, n_tri, 0)
+    return insert_vertices(P, V, TW, C, VE, ALIVE, order, dup, int(n_tri), 0)
