@@ -189,6 +189,28 @@ def _apply_size(st, run, size):
     return int(np.sum(area > bound))
 
 
+def _presize(st, run, max_v, max_t):
+    """Allocate once for the triangles the area bounds ask for (about 1.6 triangles per
+    bound's area at 30 degrees) instead of growing the arrays step by step; the kernel
+    still asks for more room if the estimate is short."""
+    n_tri = st.n_tri
+    amax = run.AMAX[:n_tri]
+    alive = (st.ALIVE[:n_tri] != 0) & np.isfinite(amax) & (amax > 0)
+    if not alive.any():
+        return
+    tv = st.V[: 3 * n_tri].reshape(-1, 3)[alive]
+    pts = st.P[tv]
+    d1 = pts[:, 1] - pts[:, 0]
+    d2 = pts[:, 2] - pts[:, 0]
+    area = 0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
+    est = 1.6 * float(np.sum(area / amax[alive])) + int(run.CT[5])
+    est = min(est, 2.0 * (max_v - int(run.CT[1])) + int(run.CT[5]), float(max_t), 5e7)
+    more_t = int(est) - int(run.CT[0])
+    if more_t > 1024:
+        run.room(more_t, more_t // 2)
+        run.grow_queue(more_t // 8)
+
+
 def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=None,
                  max_triangles=None, variant="ordered", point="midpoint", criterion="angle",
                  max_aspect=None, trace=False, progress=False, callback=None):
@@ -234,6 +256,7 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
     fallback = None
     if size is not None:
         _apply_size(st, run, size)
+    _presize(st, run, max_v, max_t)
 
     def report_progress():
         info = {"vertices": int(run.CT[1]) - SUPER, "triangles": int(run.CT[5]),
@@ -294,7 +317,8 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
                            crit, bound if e_deg > 0 or crit == K.ASPECT else -1.0, e_rad,
                            out, exo)
     amin, h0, h1, h2 = K.quality_summary(st.P, st.V, st.ALIVE, n_tri, e_deg)
-    alive_ids = np.cumsum(st.ALIVE[:n_tri]) - 1
+    # output id of each slot (slots of dead triangles are dropped); needed only for lists
+    alive_ids = (np.cumsum(st.ALIVE[:n_tri], dtype=np.int64) - 1) if (nbad or nex) else None
     ang_ok = amin
     if nex:
         keep = np.ones(n_tri, bool)
@@ -307,7 +331,7 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
         "min_angle_outside_small_input_angles": float(ang_ok),
         "inserted": int(run.CT[4]),
         "still_bad": int(nbad),
-        "small_input_angle_triangles": [int(alive_ids[t]) for t in exo[:nex]],
+        "small_input_angle_triangles": [int(alive_ids[t]) for t in exo[:nex]] if nex else [],
         "targets_given_up": int(run.CT[6]),
         "final_flips": int(final_flips),
         "seconds": time.perf_counter() - t_start,
@@ -370,7 +394,7 @@ def _run_queue(st, run, var, centroid, crit, bound, e_rad, e_deg, max_v, max_t, 
                                run.HK, run.HT, run.HS, run.AT, run.AS, run.CT, var, centroid,
                                crit, bound,
                                e_rad, max_v, max_t, PER_TARGET,
-                               chunk if chunk < 20000 else max(chunk, int(run.CT[5]) // 2),
+                               chunk if chunk < 20000 else max(chunk, int(run.CT[5])),
                                run.stack, run.starbuf,
                                run.BIN, run.hist, run.TK, run.TT, run.TS, run.TR,
                                run.tracing, run.min_len2)
