@@ -137,6 +137,10 @@ def run_one(vert, seg, holes, opts, limit, loose=False):  # noqa: ARG001
         # vertex present; the stricter segment-chain walk of assert_valid gives false
         # alarms at crossing angles near 1 degree (see tests/regressions/README.md)
         assert_valid_loose(m, vert, seg)
+        # the final sweep of a refinement repairs what the incremental flips left; that
+        # it had anything to repair is a finding of its own
+        assert m.report.get("final_flips", 0) == 0, \
+            f"the final Lawson sweep flipped {m.report['final_flips']} edges"
         if ok_angle is not None:
             check_min_angle(m.points, m.triangles, ok_angle,
                             angle_exempt=m.report.get("small_input_angle_triangles", []))

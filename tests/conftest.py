@@ -312,6 +312,8 @@ def run_regression_case(case, combo=None):
         assert rep.get("vertices_outside_domain", []) == exp["outside"]
     if "crossing_vertices" in exp:
         assert rep.get("crossing_vertices", 0) == exp["crossing_vertices"]
+    if "final_flips" in exp:  # the incremental flips left the mesh constrained Delaunay
+        assert rep.get("final_flips", 0) == exp["final_flips"], rep.get("final_flips")
     if exp.get("done"):
         assert rep["stopped"] == "done", rep["stopped"]
         assert mesh.complete

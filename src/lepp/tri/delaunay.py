@@ -205,6 +205,70 @@ def legalize_around(P, V, TW, C, VE, p, stack, nstack):
 
 
 @njit(refcount=False)
+def legalize_star(P, V, TW, C, VE, p, stack):
+    """Constrained Lawson flips over every edge of the star of p and what they expose.
+
+    `legalize_around` checks only the edges opposite p, which suffices when p lies in the
+    triangles it splits.  A rounded midpoint of a constrained or boundary edge that falls
+    off the edge's line bends the constraint instead; an edge at p can then be illegal
+    (found by fuzzing: tests/regressions/refine_not_cdt_after_stall_scale_1e-11.json).
+    Here every free edge with an opposite vertex strictly inside its circumcircle flips (its
+    quadrilateral is then convex), and the four outer edges are checked again.  Returns
+    the number of flips, or -1 if the stack overflowed."""
+    ns = 0
+    start = VE[p]
+    e = start
+    # counter-clockwise around p; then clockwise from the start if a boundary is met
+    for direction in range(2):
+        e = start
+        while True:
+            if direction == 0 or e != start:
+                t = e // 3
+                if ns + 3 > stack.shape[0]:
+                    return -1
+                stack[ns] = 3 * t
+                stack[ns + 1] = 3 * t + 1
+                stack[ns + 2] = 3 * t + 2
+                ns += 3
+            if direction == 0:
+                g = TW[prv(e)]
+            else:
+                g = TW[e]
+                g = nxt(g) if g >= 0 else g
+            if g < 0 or g == start:
+                break
+            e = g
+        if g == start:
+            break
+    flips = 0
+    while ns > 0:
+        ns -= 1
+        e = stack[ns]
+        f = TW[e]
+        if f < 0 or C[e] != 0:
+            continue
+        a = V[e]
+        b = V[nxt(e)]
+        c = V[prv(e)]
+        d = V[prv(f)]
+        if incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
+                    P[d, 0], P[d, 1]) > 0.0:
+            t0 = e // 3
+            t1 = f // 3
+            flip(V, TW, C, VE, e)
+            flips += 1
+            # t0 = (c, a, d) and t1 = (d, b, c): their outer edges c->a, a->d, d->b, b->c
+            if ns + 4 > stack.shape[0]:
+                return -1
+            stack[ns] = 3 * t0
+            stack[ns + 1] = 3 * t0 + 1
+            stack[ns + 2] = 3 * t1
+            stack[ns + 3] = 3 * t1 + 1
+            ns += 4
+    return flips
+
+
+@njit(refcount=False)
 def insert_point(P, V, TW, C, VE, ALIVE, p, e, where, n_tri, stack):
     """Insert vertex p located at (e, where) as returned by locate; return new n_tri.
 

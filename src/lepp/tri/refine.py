@@ -10,6 +10,7 @@ Counters (int64 array CT), shared with the driver:
     CT[4] insertions    CT[5] alive triangles   CT[6] targets given up (per-target cap)
     CT[7] queue overflow flag   CT[8] trace rows   CT[9] trace heap size
     CT[10] area queue head   CT[11] area queue size   CT[12] insertions since the last pause
+    CT[13] the last insertion flipped edges at its vertex (a bent constraint)
 """
 import math
 
@@ -20,7 +21,7 @@ from ..predicates import orient2d
 from .._codes import OK, FULL
 from .mesh import nxt, prv, find_edge
 from .topology import split_edge, split_triangle
-from .delaunay import legalize_around
+from .delaunay import legalize_around, legalize_star
 from .lepp import choose_point
 
 DONE = 0
@@ -314,6 +315,11 @@ def insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, mode, e, px, py, stac
         t0 = e // 3
         f = TW[e]
         VSEG[p] = C[e] if C[e] > 0 else 0  # the input segment p lies on, if any
+        # a rounded point off a constrained or boundary edge's line bends the constraint
+        a = V[e]
+        b = V[nxt(e)]
+        bent = (C[e] != 0 or f < 0) and \
+            orient2d(P[a, 0], P[a, 1], P[b, 0], P[b, 1], px, py) != 0.0
         split_edge(V, TW, C, VE, ALIVE, e, n_tri, n_tri + 1, p)
         AMAX[n_tri] = AMAX[t0]
         stack[0] = 3 * t0
@@ -330,6 +336,11 @@ def insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, mode, e, px, py, stac
             CT[0] = n_tri + 1
             CT[5] += 1
         legalize_around(P, V, TW, C, VE, p, stack, ns)
+        if bent:
+            # edges at p may be illegal too; the triangles these flips make reach one
+            # triangle beyond p's star, so the kernel queues those as well (CT[13])
+            if legalize_star(P, V, TW, C, VE, p, stack) > 0:
+                CT[13] = 1
     CT[4] += 1
     return p
 
@@ -383,6 +394,19 @@ def angle_bin(P, V, t, e_deg):
 def _after_insert(P, V, TW, C, VE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, crit, bound,
                   e_rad, p, starbuf, BIN, hist, e_deg, TK, TT, TS, tracing):
     ns = star_of(V, TW, VE, p, starbuf)
+    if CT[13] != 0:
+        # the insertion bent a constraint and flipped edges at p: the triangles across
+        # the star's outer edges may be new as well
+        CT[13] = 0
+        m = ns
+        for i in range(m):
+            t = starbuf[i]
+            for k in range(3):
+                if V[3 * t + k] == p:
+                    g = TW[3 * t + (k + 1) % 3]
+                    if g >= 0 and ns < starbuf.shape[0]:
+                        starbuf[ns] = g // 3
+                        ns += 1
     for i in range(ns):
         t = starbuf[i]
         enqueue(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, t, crit, bound,
