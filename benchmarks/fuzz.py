@@ -4,13 +4,16 @@
 
 Each case is a random PSLG (star polygons with holes and interior segments, point clouds
 with duplicates, grid-snapped rings, segment soups, near-duplicate points a few ulps
-apart, islands inside holes, spikes down to 1e-6 degrees; scaled by 1e-12..1e12 and
+apart, islands inside holes, spikes down to 1e-6 degrees, combs with teeth and gaps
+down to 1e-4 of their height, midpoint-displacement coastlines of up to 256 vertices with
+lakes; scaled by 1e-12..1e12 and
 shifted up to 1e7 times the scale), meshed as a CDT and with a random refinement option
 set.  A case passes when lepp raises lepp.InputError or returns a mesh that the
 independent checker accepts (conftest.assert_valid_loose, as the regression runner:
 orientation, conformity, constrained Delaunay, boundary on input segments, kept input
 vertices present; and the angle bound away from exempt triangles for completed
-refinements) within the time limit.  Any other outcome is written
+refinements, and a final Lawson sweep of the refinement that flipped nothing) within
+the time limit.  Any other outcome is written
 as a JSON fixture in the format of tests/regressions/ (marked failing, with the error),
 so that it becomes a named regression test.  Prints the counts and the time.
 """
@@ -57,7 +60,7 @@ def ring_segments(start, k):
 
 
 def gen_case(rng):
-    kind = rng.integers(0, 7)
+    kind = rng.integers(0, 9)
     holes = []
     if kind == 0:  # star polygon with star holes and an interior segment
         outer = star(rng, int(rng.integers(3, 40)), 0.5, 1.0)
@@ -109,6 +112,37 @@ def gen_case(rng):
         seg = np.vstack([ring_segments(0, 4), ring_segments(4, len(hole)),
                          ring_segments(4 + len(hole), len(island))])
         holes.append([0.0, 0.4])  # between island (r <= 0.3) and hole ring (r >= 0.5)
+    elif kind == 7:  # a comb: thin teeth and thin gaps, down to 1e-4 of its height
+        n = int(rng.integers(2, 12))
+        w = 10 ** rng.uniform(-4, -1)
+        g = 10 ** rng.uniform(-4, -1)
+        pts = [(0.0, 0.0)]
+        x = 0.0
+        for i in range(n):
+            pts += [(x, 1.0), (x + w, 1.0)]
+            if i < n - 1:
+                pts += [(x + w, 0.1), (x + w + g, 0.1)]
+            x += w + g
+        pts.append((x - g, 0.0))
+        vert = np.array(pts)
+        seg = ring_segments(0, len(vert))
+    elif kind == 8:  # a coastline: midpoint displacement of a square, with a lake
+        ring = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+        rough = rng.uniform(0.05, 0.4)
+        for _ in range(int(rng.integers(2, 7))):
+            nxt_ = np.roll(ring, -1, axis=0)
+            mid = 0.5 * (ring + nxt_)
+            d = nxt_ - ring
+            normal = np.c_[-d[:, 1], d[:, 0]]
+            mid = mid + normal * rng.uniform(-rough, rough, (len(mid), 1))
+            ring = np.stack([ring, mid], axis=1).reshape(-1, 2)
+        vert = ring
+        seg = ring_segments(0, len(ring))
+        if rng.random() < 0.5:
+            lake = star(rng, int(rng.integers(3, 10)), 0.02, 0.06, 0.5, 0.5)
+            vert = np.vstack([ring, lake])
+            seg = np.vstack([seg, ring_segments(len(ring), len(lake))])
+            holes.append([0.5, 0.5])
     else:  # a spike of a small angle, down to 1e-6 degrees
         a = np.radians(10 ** rng.uniform(-6, 1.3))
         vert = np.array([[0, 0], [2, 0], [2, 1], [1, 1], [1, np.tan(a)]])
