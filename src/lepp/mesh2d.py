@@ -12,7 +12,8 @@ from .tri.mesh import SUPER, HULL, new_state, grow
 from .tri.delaunay import (build_delaunay, insert_vertices, insertion_order, locate,
                            locate_scan)
 from .tri.constrain import (convex_hull, hull_candidates, insert_segment, flood,
-                            edge_toward, segment_crossings, legalize_all, outer_triangles,
+                            edge_toward, segment_crossings, vertices_on_segments,
+                            order_crossings, find_vertices, legalize_all, outer_triangles,
                             finish_carving, compact)
 
 _EXTERIOR = 1
@@ -123,55 +124,177 @@ def _clean_segments(seg, seg_id, rep):
     return seg, seg_id, zero, repeated_ids
 
 
-def _split_crossings(xy, seg, seg_id, keep, rounds=8):
-    """Split segments at their proper crossings; new vertices are appended to xy.
+def _dedup(seg, seg_id):
+    """Drop repeated segments (either orientation), keeping the first of each."""
+    key = np.sort(seg, axis=1)
+    _, first = np.unique(key, axis=0, return_index=True)
+    if len(first) == len(seg):
+        return seg, seg_id
+    first = np.sort(first)
+    return seg[first], seg_id[first]
 
-    `keep` marks the vertices that are not merged duplicates."""
+
+def _dedup_rows(seg, seg_id, rows):
+    """Drop the repeats among seg[rows] (the rows that may repeat each other), keeping
+    the first; returns (seg, seg_id, rows) with `rows` renumbered."""
+    if len(rows) < 2:
+        return seg, seg_id, rows
+    key = np.sort(seg[rows], axis=1)
+    _, first = np.unique(key, axis=0, return_index=True)
+    if len(first) == len(rows):
+        return seg, seg_id, rows
+    keep = np.ones(len(seg), bool)
+    keep[rows] = False
+    keep[rows[first]] = True
+    newi = np.cumsum(keep) - 1
+    return seg[keep], seg_id[keep], newi[rows[np.sort(first)]]
+
+
+def _replace_rows(seg, seg_id, rows, chains):
+    """Replace each segment seg[rows[k]] by the pieces of the vertex chain chains[k]
+    (which runs from its first endpoint to its second; repeats dropped), in place so
+    that the segment order is kept.  Returns (seg, seg_id, off): old row r became the
+    new rows off[r]:off[r + 1]."""
+    cnt = np.ones(len(seg), np.int64)
+    pieces = []
+    for r, chain in zip(rows, chains):
+        pc = [(u, w) for u, w in zip(chain[:-1], chain[1:]) if u != w]
+        cnt[r] = len(pc)
+        pieces.append(pc)
+    off = np.zeros(len(seg) + 1, np.int64)
+    np.cumsum(cnt, out=off[1:])
+    out = np.empty((int(off[-1]), 2), np.int64)
+    out_id = np.empty(int(off[-1]), np.int64)
+    plain = np.ones(len(seg), bool)
+    plain[rows] = False
+    out[off[:-1][plain]] = seg[plain]
+    out_id[off[:-1][plain]] = seg_id[plain]
+    for r, pc in zip(rows, pieces):
+        if pc:
+            out[off[r]:off[r + 1]] = pc
+            out_id[off[r]:off[r + 1]] = seg_id[r]
+    return out, out_id, off
+
+
+def _new_rows(off, rows):
+    """The new rows of the old rows `rows` after _replace_rows (sorted)."""
+    rows = np.sort(rows)
+    start = off[rows]
+    length = off[rows + 1] - start
+    before = np.cumsum(length) - length
+    return np.repeat(start - before, length) + np.arange(int(length.sum()), dtype=np.int64)
+
+
+class _Engine:
+    """The engine arrays while the triangulation is unconstrained (vertices still come)."""
+
+    def __init__(self, P, V, TW, C, VE, ALIVE, dup, n_tri):
+        self.P, self.V, self.TW, self.C, self.VE, self.ALIVE = P, V, TW, C, VE, ALIVE
+        self.dup, self.n_tri = dup, n_tri
+
+    def add_vertices(self, pts):
+        """Insert new vertices (none coincides with a vertex of the mesh)."""
+        k = len(pts)
+        n_v = len(self.P)
+        extra_t = 2 * k + 8
+        self.V = grow(self.V, len(self.V) + 3 * extra_t, -1)
+        self.TW = grow(self.TW, len(self.TW) + 3 * extra_t, -1)
+        self.C = grow(self.C, len(self.C) + 3 * extra_t, 0)
+        self.ALIVE = grow(self.ALIVE, len(self.ALIVE) + extra_t, 0)
+        self.VE = grow(self.VE, n_v + k, -1)
+        self.P = grow(self.P, n_v + k, 0.0)
+        self.P[n_v:] = pts
+        self.dup = grow(self.dup, n_v + k, -1)
+        new_ids = np.arange(n_v, n_v + k, dtype=np.int32)
+        self.n_tri, code = insert_vertices(self.P, self.V, self.TW, self.C, self.VE,
+                                           self.ALIVE, new_ids, self.dup, self.n_tri, 0)
+        if code != OK or np.any(self.dup[n_v:] >= 0):
+            raise RuntimeError("lepp internal error: inserting crossing vertices failed")
+
+
+def _split_on_vertices(seg, seg_id, rows, eng):
+    """Split the segments seg[rows] at the vertices lying exactly on their interiors.
+
+    Collinear overlapping segments so become repeats of the same pieces (dropped), and a
+    segment that is then cut at a rounded crossing keeps the vertices on it in its chain.
+    Returns (seg, seg_id, the rows of the pieces of seg[rows], whether anything changed).
+    """
+    count, flat = vertices_on_segments(eng.P, eng.V, eng.TW, eng.VE, seg, rows, SUPER)
+    if not np.any(count > 0):
+        return seg, seg_id, rows, False
+    off = np.zeros(len(count) + 1, np.int64)
+    np.cumsum(np.maximum(count, 0), out=off[1:])
+    cut = np.flatnonzero(count > 0)
+    chains = [[int(seg[rows[k], 0])] + flat[off[k]:off[k + 1]].tolist() +
+              [int(seg[rows[k], 1])] for k in cut]
+    seg, seg_id, roff = _replace_rows(seg, seg_id, rows[cut], chains)
+    seg, seg_id, sub = _dedup_rows(seg, seg_id, _new_rows(roff, rows))
+    return seg, seg_id, sub, True
+
+
+def _split_crossings(xy, seg, seg_id, eng, rounds=8):
+    """Split segments at their proper crossings; new vertices are appended to xy and
+    inserted in the triangulation of `eng` (an _Engine).
+
+    Each round: the segments that cross or overlap another one collinearly are first
+    split at the vertices exactly on them (walks in the triangulation); then their
+    crossings are ordered exactly along each segment, the crossings that are one point
+    (overlapping or concurrent segments) get one vertex, at the canonical rounded point,
+    and the segments are replaced by their chains through the crossing vertices.  A
+    rounded point may make new crossings: the next round splits those."""
     added = 0
-    lookup = None
     for _ in range(rounds):
         if len(seg) < 2:
             return xy, seg, seg_id, added
-        ci, cj, px, py, ti, tj = segment_crossings(xy, seg)
+        ci, cj, px, py, ti, tj, ov = segment_crossings(xy, seg)
+        if len(ci) == 0 and not ov.any():
+            return xy, seg, seg_id, added
+        rows = np.unique(np.concatenate([ci, cj, np.flatnonzero(ov)]))
+        seg, seg_id, rows, changed = _split_on_vertices(seg, seg_id, rows, eng)
+        if changed and len(ci):
+            # the pieces cross only what their segments crossed: look among them only
+            ci, cj, px, py, ti, tj, _ = segment_crossings(xy, seg[rows])
+            ci, cj = rows[ci], rows[cj]
         if len(ci) == 0:
             return xy, seg, seg_id, added
-        if lookup is None:
-            # every kept vertex: a crossing may fall exactly on a vertex of no segment
-            lookup = {}
-            for v in np.flatnonzero(keep):
-                lookup[(xy[v, 0], xy[v, 1])] = int(v)
+        piece, event, root, gx, gy = order_crossings(xy, seg, ci, cj, ti, tj, px, py)
+        # one vertex per crossing point: an existing vertex there, or a new one
+        groups = np.flatnonzero(root == np.arange(len(root)))
+        starts = eng.VE[seg[ci[groups], 0] + SUPER].astype(np.int64)
+        found = find_vertices(eng.P, eng.V, eng.TW, eng.ALIVE, gx[groups], gy[groups],
+                              starts, eng.n_tri)
+        vid = np.empty(len(root), np.int64)
         new_pts = []
-        cuts = {}
-        for k in range(len(ci)):
-            key = (float(px[k]), float(py[k]))
-            v = lookup.get(key)
-            if v is None:
-                v = len(xy) + len(new_pts)
-                lookup[key] = v
-                new_pts.append(key)
-            cuts.setdefault(int(ci[k]), []).append((float(ti[k]), v))
-            cuts.setdefault(int(cj[k]), []).append((float(tj[k]), v))
-        if new_pts:
-            xy = np.vstack([xy, np.array(new_pts)])
-            added += len(new_pts)
-        out, out_id = [], []
-        for k in range(len(seg)):
-            a, b = int(seg[k, 0]), int(seg[k, 1])
-            if k not in cuts:
-                out.append((a, b))
-                out_id.append(seg_id[k])
+        fresh = {}
+        n_xy = len(xy)
+        for g, f in zip(groups.tolist(), found.tolist()):
+            if f >= 0:
+                vid[g] = f - SUPER
                 continue
-            chain = [a] + [v for _, v in sorted(cuts[k])] + [b]
-            for u, w in zip(chain[:-1], chain[1:]):
-                if u != w:
-                    out.append((u, w))
-                    out_id.append(seg_id[k])
-        seg = np.array(out, np.int64).reshape(-1, 2)
-        seg_id = np.array(out_id, np.int64)
-        key = np.sort(seg, axis=1)
-        _, first = np.unique(key, axis=0, return_index=True)
-        first = np.sort(first)
-        seg, seg_id = seg[first], seg_id[first]
+            key = (float(gx[g]), float(gy[g]))
+            v = fresh.get(key)
+            if v is None:
+                v = n_xy + len(new_pts)
+                fresh[key] = v
+                new_pts.append(key)
+            vid[g] = v
+        vid = vid[root]
+        if new_pts:
+            pts = np.array(new_pts, np.float64)
+            xy = np.vstack([xy, pts])
+            eng.add_vertices(pts)
+            added += len(new_pts)
+        # chains along the segments, in the exact order of their crossings
+        bounds = np.flatnonzero(np.diff(piece)) + 1
+        cut_rows = piece[np.concatenate([[0], bounds])]
+        chains = [[int(seg[r, 0])] + vid[ev].tolist() + [int(seg[r, 1])]
+                  for r, ev in zip(cut_rows.tolist(), np.split(event, bounds))]
+        seg, seg_id, roff = _replace_rows(seg, seg_id, cut_rows, chains)
+        if np.any(found >= 0):
+            seg, seg_id = _dedup(seg, seg_id)
+        else:
+            # pieces through new vertices can only repeat each other
+            seg, seg_id, _ = _dedup_rows(seg, seg_id, _new_rows(roff, cut_rows))
     ci = segment_crossings(xy, seg)[0]
     if len(ci):
         raise InputError("segments cross and could not be split exactly after "
@@ -271,23 +394,13 @@ def build_cdt(vertices, segments=None, holes=None, regions=None, segment_markers
         report["zero_length_segments"] = [int(i) for i in zero]
     if repeated.size:
         report["repeated_segments"] = [int(i) for i in repeated]
-    xy, seg, seg_id, added = _split_crossings(xy, seg, seg_id, ~dmask)
+    eng = _Engine(P, V, TW, C, VE, ALIVE, dup, n_tri)
+    xy, seg, seg_id, added = _split_crossings(xy, seg, seg_id, eng)
+    P, V, TW, C, VE, ALIVE, dup, n_tri = (eng.P, eng.V, eng.TW, eng.C, eng.VE, eng.ALIVE,
+                                          eng.dup, eng.n_tri)
     n_all = len(xy)
     if added:
         report["crossing_vertices"] = int(added)
-        extra_t = 2 * added + 8
-        V = grow(V, len(V) + 3 * extra_t, -1)
-        TW = grow(TW, len(TW) + 3 * extra_t, -1)
-        C = grow(C, len(C) + 3 * extra_t, 0)
-        ALIVE = grow(ALIVE, len(ALIVE) + extra_t, 0)
-        VE = grow(VE, n_all + SUPER, -1)
-        P = grow(P, n_all + SUPER, 0.0)
-        P[n_given + SUPER:] = xy[n_given:]
-        dup = grow(dup, n_all + SUPER, -1)
-        new_ids = np.arange(n_given + SUPER, n_all + SUPER, dtype=np.int32)
-        n_tri, code = insert_vertices(P, V, TW, C, VE, ALIVE, new_ids, dup, n_tri, 0)
-        if code != OK or np.any(dup[n_given + SUPER:] >= 0):
-            raise RuntimeError("lepp internal error: inserting crossing vertices failed")
 
     # constraints: the convex hull first (to undo the bounding triangle), then segments
     no_segments = len(seg) == 0

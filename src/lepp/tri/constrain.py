@@ -3,14 +3,22 @@
 Segments are recovered by Sloan's flip method (queue of crossing edges, flip those whose
 quadrilateral is strictly convex) followed by constrained Lawson legalisation of the new
 edges.  A vertex lying exactly on a segment splits it.  Crossing segments are split
-beforehand by `segment_crossings` (the driver inserts the crossing points as vertices).
+beforehand (mesh2d._split_crossings): `segment_crossings` finds the crossings and collinear
+overlaps, `vertices_on_segments` the vertices exactly on those segments (walks in the
+Delaunay triangulation), `order_crossings` orders the crossings exactly along each segment
+and merges those at one point, `crossing_point` rounds a crossing canonically, and the
+driver inserts the crossing points as vertices.
 """
 import numpy as np
 
 from .._jit import njit
 from .._codes import NONE, OK, FAILED, CROSSING, FULL
 from ..predicates import orient2d, incircle
+from ..predicates._expansion import (CCWERRBOUND_A, fast_expansion_sum_zeroelim,
+                                     scale_expansion_zeroelim)
+from ..predicates._exact import minor_xy1_into
 from .mesh import nxt, prv, find_edge, HULL
+from .delaunay import locate, locate_scan
 from .topology import flip
 
 
@@ -425,13 +433,75 @@ def edge_toward(P, V, TW, VE, a, b):
 
 
 @njit
+def _lex_less(xy, u, v):
+    """Vertex u before vertex v in (x, y) order."""
+    return xy[u, 0] < xy[v, 0] or (xy[u, 0] == xy[v, 0] and xy[u, 1] < xy[v, 1])
+
+
+@njit
+def _along(xy, p0, p1, q0, q1):
+    """The crossing of segment p0-p1 with the line q0-q1 along p0-p1, from the nearer
+    endpoint: (x, y) rounded."""
+    o0 = orient2d(xy[q0, 0], xy[q0, 1], xy[q1, 0], xy[q1, 1], xy[p0, 0], xy[p0, 1])
+    o1 = orient2d(xy[q0, 0], xy[q0, 1], xy[q1, 0], xy[q1, 1], xy[p1, 0], xy[p1, 1])
+    t = o0 / (o0 - o1)
+    if t <= 0.5:
+        return (xy[p0, 0] + t * (xy[p1, 0] - xy[p0, 0]),
+                xy[p0, 1] + t * (xy[p1, 1] - xy[p0, 1]))
+    s = o1 / (o1 - o0)
+    return (xy[p1, 0] + s * (xy[p0, 0] - xy[p1, 0]),
+            xy[p1, 1] + s * (xy[p0, 1] - xy[p1, 1]))
+
+
+@njit
+def crossing_point(xy, a, b, c, d):
+    """The rounded crossing point of the properly crossing segments a-b and c-d.
+
+    Canonical: the same for either order of the two segments and of their endpoints
+    (each segment is taken from its (x, y)-smaller endpoint, the (x, y)-smaller segment
+    first).  Each coordinate comes from the segment that spans less of it (exact on an
+    axis-parallel segment), the first segment on a tie.
+    """
+    if _lex_less(xy, b, a):
+        a, b = b, a
+    if _lex_less(xy, d, c):
+        c, d = d, c
+    if _lex_less(xy, c, a) or (c == a and _lex_less(xy, d, b)):
+        a, b, c, d = c, d, a, b
+    px, py = _along(xy, a, b, c, d)
+    qx, qy = _along(xy, c, d, a, b)
+    x = qx if abs(xy[d, 0] - xy[c, 0]) < abs(xy[b, 0] - xy[a, 0]) else px
+    y = qy if abs(xy[d, 1] - xy[c, 1]) < abs(xy[b, 1] - xy[a, 1]) else py
+    return x, y
+
+
+@njit
+def _collinear_overlap(xy, a, b, c, d):
+    """Segments a-b and c-d lie on one line and share more than a point (exact)."""
+    if orient2d(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1]) != 0.0:
+        return False
+    if orient2d(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[d, 0], xy[d, 1]) != 0.0:
+        return False
+    k = 0 if xy[a, 0] != xy[b, 0] else 1  # the line is not perpendicular to axis k
+    lo1 = min(xy[a, k], xy[b, k])
+    hi1 = max(xy[a, k], xy[b, k])
+    lo2 = min(xy[c, k], xy[d, k])
+    hi2 = max(xy[c, k], xy[d, k])
+    return max(lo1, lo2) < min(hi1, hi2)
+
+
+@njit
 def segment_crossings(xy, seg):
-    """Proper crossings between segments (interiors crossing at one point).
+    """Proper crossings between segments (interiors crossing at one point), and
+    collinear overlaps.
 
     A sweep over segments sorted by their smallest x; exact orientation tests.  Returns
-    arrays (i, j, px, py, ti, tj): the two segments, the rounded crossing point and its
-    parameters along each segment.  Segments sharing an endpoint are not tested (they
-    cannot cross properly); collinear overlaps are left to segment recovery.
+    arrays (i, j, px, py, ti, tj, overlap): the two segments, the rounded crossing point
+    (`crossing_point`: the same for any order and orientation of the two segments) and
+    its parameters along each segment; overlap[k] is 1 when segment k lies on one line
+    with another segment and shares more than a point with it (such segments must be
+    split at the vertices on them before they are split at crossings, see
+    `vertices_on_segments`).  Segments sharing an endpoint cannot cross properly.
     """
     s = seg.shape[0]
     minx = np.empty(s)
@@ -446,6 +516,7 @@ def segment_crossings(xy, seg):
         miny[k] = min(xy[a, 1], xy[b, 1])
         maxy[k] = max(xy[a, 1], xy[b, 1])
     order = np.argsort(minx, kind="mergesort")
+    overlap = np.zeros(s, np.uint8)
     cap = 16
     oi = np.empty(cap, np.int64)
     oj = np.empty(cap, np.int64)
@@ -467,9 +538,28 @@ def segment_crossings(xy, seg):
             c = seg[j, 0]
             d = seg[j, 1]
             if c == a or c == b or d == a or d == b:
+                # a shared endpoint: overlapping if the other ends point the same way
+                if (c == a or c == b) and (d == a or d == b):
+                    continue
+                u = a if (c == a or d == a) else b
+                w = b if u == a else a
+                z = d if (c == a or c == b) else c
+                # pointing the same way from u: the coordinate differences agree in sign
+                # (a cheap necessary condition: most chains turn, few double back)
+                if np.sign(xy[w, 0] - xy[u, 0]) == np.sign(xy[z, 0] - xy[u, 0]) and \
+                        np.sign(xy[w, 1] - xy[u, 1]) == np.sign(xy[z, 1] - xy[u, 1]) and \
+                        orient2d(xy[u, 0], xy[u, 1], xy[w, 0], xy[w, 1],
+                                 xy[z, 0], xy[z, 1]) == 0.0:
+                    overlap[i] = 1
+                    overlap[j] = 1
                 continue
             o1 = orient2d(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1])
             o2 = orient2d(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[d, 0], xy[d, 1])
+            if o1 == 0.0 and o2 == 0.0:
+                if _collinear_overlap(xy, a, b, c, d):
+                    overlap[i] = 1
+                    overlap[j] = 1
+                continue
             if not ((o1 > 0.0 and o2 < 0.0) or (o1 < 0.0 and o2 > 0.0)):
                 continue
             o3 = orient2d(xy[c, 0], xy[c, 1], xy[d, 0], xy[d, 1], xy[a, 0], xy[a, 1])
@@ -478,8 +568,7 @@ def segment_crossings(xy, seg):
                 continue
             ti = o3 / (o3 - o4)
             tj = o1 / (o1 - o2)
-            px = xy[a, 0] + ti * (xy[b, 0] - xy[a, 0])
-            py = xy[a, 1] + ti * (xy[b, 1] - xy[a, 1])
+            px, py = crossing_point(xy, a, b, c, d)
             if n == cap:
                 cap *= 2
                 oi2 = np.empty(cap, np.int64)
@@ -502,7 +591,312 @@ def segment_crossings(xy, seg):
             oti[n] = ti
             otj[n] = tj
             n += 1
-    return oi[:n], oj[:n], ox[:n], oy[:n], oti[:n], otj[:n]
+    return oi[:n], oj[:n], ox[:n], oy[:n], oti[:n], otj[:n], overlap
+
+
+@njit
+def _walk_on_segment(P, V, TW, VE, a, b, out, m):
+    """Write the vertices lying exactly on the open segment a-b to out[m:], in order from
+    a, by walking the (unconstrained) triangulation from a to b through the triangles the
+    segment crosses.  Returns the new m; -1 if the walk failed, -2 if `out` is full."""
+    guard = 0
+    while a != b:
+        ax = P[a, 0]
+        ay = P[a, 1]
+        bx = P[b, 0]
+        by = P[b, 1]
+        start = VE[a]
+        if start < 0:
+            return -1
+        e = start
+        wedge = NONE
+        nxt_a = NONE
+        while True:
+            guard += 1
+            if guard > V.shape[0]:
+                return -1
+            x = V[nxt(e)]
+            y = V[prv(e)]
+            if x == b:
+                nxt_a = b
+                break
+            ox = orient2d(ax, ay, P[x, 0], P[x, 1], bx, by)
+            if ox == 0.0 and (P[x, 0] - ax) * (bx - ax) + (P[x, 1] - ay) * (by - ay) > 0.0:
+                nxt_a = x
+                break
+            if ox > 0.0:
+                if orient2d(ax, ay, P[y, 0], P[y, 1], bx, by) < 0.0:
+                    wedge = e
+                    break
+            f = TW[prv(e)]
+            if f < 0:
+                return -1
+            e = f
+            if e == start:
+                return -1
+        if nxt_a == NONE:
+            cur = nxt(wedge)
+            while True:
+                guard += 1
+                if guard > V.shape[0]:
+                    return -1
+                g = TW[cur]
+                if g < 0:
+                    return -1
+                z = V[prv(g)]
+                if z == b:
+                    nxt_a = b
+                    break
+                o = orient2d(ax, ay, bx, by, P[z, 0], P[z, 1])
+                if o == 0.0:
+                    nxt_a = z
+                    break
+                cur = nxt(g) if o > 0.0 else prv(g)
+        if nxt_a != b:
+            if m >= out.shape[0]:
+                return -2
+            out[m] = nxt_a
+            m += 1
+        a = nxt_a
+    return m
+
+
+@njit
+def vertices_on_segments(P, V, TW, VE, seg, rows, n_super):
+    """The vertices lying exactly on the interior of the segments seg[rows] (vertex ids
+    without the n_super offset), found by walks in the triangulation before any segment
+    is inserted: cost proportional to the triangles the segments cross.
+
+    Returns (count, flat): count[k] vertices for seg[rows[k]], in order from its first
+    endpoint, stored consecutively in flat (count -1 where the walk failed: no split).
+    """
+    r = rows.shape[0]
+    count = np.zeros(r, np.int64)
+    out = np.empty(max(16, r), np.int64)
+    m = 0
+    for k in range(r):
+        a = seg[rows[k], 0] + n_super
+        b = seg[rows[k], 1] + n_super
+        while True:
+            m2 = _walk_on_segment(P, V, TW, VE, a, b, out, m)
+            if m2 != -2:
+                break
+            grown = np.empty(2 * out.shape[0], np.int64)
+            grown[:m] = out[:m]
+            out = grown
+        if m2 < 0:
+            count[k] = -1
+            continue
+        count[k] = m2 - m
+        m = m2
+    for i in range(m):
+        out[i] -= n_super
+    return count, out[:m]
+
+
+@njit
+def find_vertices(P, V, TW, ALIVE, qx, qy, starts, n_tri):
+    """For each point (qx[k], qy[k]): the vertex at exactly that position, or NONE
+    (point location walking from half-edge starts[k])."""
+    n = qx.shape[0]
+    out = np.full(n, NONE, np.int64)
+    for k in range(n):
+        e, where = locate(P, V, TW, ALIVE, qx[k], qy[k], starts[k], n_tri)
+        if where == -2:
+            e, where = locate_scan(P, V, ALIVE, qx[k], qy[k], n_tri)
+        if where == 2:
+            out[k] = V[e]
+    return out
+
+
+# ---------------------------------------------------------------------------- ordering
+@njit
+def _orient_exact(px, py, qx, qy, rx, ry, h):
+    """orient2d(p, q, r) as an exact expansion in h (12 components); returns its length."""
+    return minor_xy1_into(px, py, qx, qy, rx, ry, h)
+
+
+@njit
+def _product(elen, e, flen, f, h, t1, t2):
+    """h = e * f exactly for expansions (h, t2 need 2 * elen * flen components, t1
+    2 * elen); returns the length of h."""
+    hlen = scale_expansion_zeroelim(elen, e, f[0], h)
+    for k in range(1, flen):
+        tlen = scale_expansion_zeroelim(elen, e, f[k], t1)
+        nlen = fast_expansion_sum_zeroelim(hlen, h, tlen, t1, t2)
+        h[:nlen] = t2[:nlen]
+        hlen = nlen
+    return hlen
+
+
+@njit
+def _order_exact(xy, a, b, c1, d1, c2, d2):
+    """Sign of t1 - t2, where t1, t2 are the exact parameters along a -> b of its proper
+    crossings with the lines c1-d1 and c2-d2; 0 when both cross a-b at the same point.
+
+    With u = orient(c, d, a), w = orient(c, d, b) (opposite signs), t = u / (u - w), so
+    sign(t1 - t2) = sign(u2 w1 - u1 w2) sign(u1) sign(u2): a degree-4 polynomial
+    evaluated with exact expansions.
+    """
+    u1 = np.empty(12)
+    w1 = np.empty(12)
+    u2 = np.empty(12)
+    w2 = np.empty(12)
+    ax, ay, bx, by = xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1]
+    lu1 = _orient_exact(xy[c1, 0], xy[c1, 1], xy[d1, 0], xy[d1, 1], ax, ay, u1)
+    lw1 = _orient_exact(xy[c1, 0], xy[c1, 1], xy[d1, 0], xy[d1, 1], bx, by, w1)
+    lu2 = _orient_exact(xy[c2, 0], xy[c2, 1], xy[d2, 0], xy[d2, 1], ax, ay, u2)
+    lw2 = _orient_exact(xy[c2, 0], xy[c2, 1], xy[d2, 0], xy[d2, 1], bx, by, w2)
+    t1 = np.empty(24)
+    t2 = np.empty(288)
+    p = np.empty(288)
+    q = np.empty(288)
+    lp = _product(lu2, u2, lw1, w1, p, t1, t2)
+    lq = _product(lu1, u1, lw2, w2, q, t1, t2)
+    for k in range(lq):
+        q[k] = -q[k]
+    diff = np.empty(576)
+    ld = fast_expansion_sum_zeroelim(lp, p, lq, q, diff)
+    top = diff[ld - 1]
+    if top == 0.0:
+        return 0
+    sgn = 1 if top > 0.0 else -1
+    if u1[lu1 - 1] < 0.0:
+        sgn = -sgn
+    if u2[lu2 - 1] < 0.0:
+        sgn = -sgn
+    return sgn
+
+
+@njit
+def _t_bounds(xy, a, b, c, d):
+    """An interval holding the exact parameter along a -> b of its proper crossing with
+    the line c-d (float evaluation with the orient2d error bound)."""
+    u = (xy[c, 0] - xy[a, 0]) * (xy[d, 1] - xy[a, 1])
+    v = (xy[c, 1] - xy[a, 1]) * (xy[d, 0] - xy[a, 0])
+    U = abs(u - v)
+    eu = 2.0 * CCWERRBOUND_A * (abs(u) + abs(v))
+    u = (xy[c, 0] - xy[b, 0]) * (xy[d, 1] - xy[b, 1])
+    v = (xy[c, 1] - xy[b, 1]) * (xy[d, 0] - xy[b, 0])
+    W = abs(u - v)
+    ew = 2.0 * CCWERRBOUND_A * (abs(u) + abs(v))
+    ulo = max(U - eu, 0.0)
+    wlo = max(W - ew, 0.0)
+    lo = ulo / (ulo + W + ew) if ulo > 0.0 else 0.0
+    hi = (U + eu) / (U + eu + wlo) if U + eu + wlo > 0.0 else 1.0
+    return lo - 1e-15, hi + 1e-15
+
+
+@njit
+def _find(parent, k):
+    r = k
+    while parent[r] != r:
+        r = parent[r]
+    while parent[k] != r:
+        nk = parent[k]
+        parent[k] = r
+        k = nk
+    return r
+
+
+@njit
+def order_crossings(xy, seg, ci, cj, ti, tj, px, py):
+    """Order the crossings along every segment exactly and merge the crossings that are
+    one point (several segments through one point).
+
+    Crossing k is between segments ci[k] and cj[k], at parameters ti[k], tj[k] (float,
+    only a first guess of the order) and rounded point (px[k], py[k]).  Returns
+    (piece, event, root, gx, gy): the entries (segment piece[e], crossing event[e])
+    sorted by segment and then exactly along it (equal points adjacent); root[k] the
+    crossing that stands for the point of crossing k (the smallest index of its group)
+    and (gx[k], gy[k]) the point of the group, the (x, y)-smallest of its rounded
+    points, so that the choice does not depend on the input order.
+    """
+    m = ci.shape[0]
+    ent_piece = np.empty(2 * m, np.int64)
+    ent_event = np.empty(2 * m, np.int64)
+    ent_other = np.empty(2 * m, np.int64)
+    ent_t = np.empty(2 * m)
+    for k in range(m):
+        ent_piece[2 * k] = ci[k]
+        ent_event[2 * k] = k
+        ent_other[2 * k] = cj[k]
+        ent_t[2 * k] = ti[k]
+        ent_piece[2 * k + 1] = cj[k]
+        ent_event[2 * k + 1] = k
+        ent_other[2 * k + 1] = ci[k]
+        ent_t[2 * k + 1] = tj[k]
+    o1 = np.argsort(ent_t, kind="mergesort")
+    o2 = np.argsort(ent_piece[o1], kind="mergesort")
+    order = o1[o2]
+    lo = np.empty(2 * m)
+    hi = np.empty(2 * m)
+    for e in range(2 * m):
+        s = ent_piece[e]
+        o = ent_other[e]
+        lo[e], hi[e] = _t_bounds(xy, seg[s, 0], seg[s, 1], seg[o, 0], seg[o, 1])
+    parent = np.arange(m)
+    start = 0
+    while start < 2 * m:
+        s = ent_piece[order[start]]
+        end = start + 1
+        while end < 2 * m and ent_piece[order[end]] == s:
+            end += 1
+        a = seg[s, 0]
+        b = seg[s, 1]
+        # insertion sort with the exact comparison (the float order is nearly right)
+        for i in range(start + 1, end):
+            x = order[i]
+            j = i - 1
+            while j >= start:
+                y = order[j]
+                if hi[y] < lo[x]:
+                    break
+                if hi[x] < lo[y]:
+                    c = -1
+                else:
+                    ox = ent_other[x]
+                    oy = ent_other[y]
+                    c = _order_exact(xy, a, b, seg[ox, 0], seg[ox, 1], seg[oy, 0], seg[oy, 1])
+                if c >= 0:
+                    break
+                order[j + 1] = y
+                j -= 1
+            order[j + 1] = x
+        for i in range(start + 1, end):
+            x = order[i]
+            y = order[i - 1]
+            if hi[y] < lo[x] or hi[x] < lo[y]:
+                continue
+            ox = ent_other[x]
+            oy = ent_other[y]
+            if _order_exact(xy, a, b, seg[ox, 0], seg[ox, 1], seg[oy, 0], seg[oy, 1]) == 0:
+                rx = _find(parent, ent_event[x])
+                ry = _find(parent, ent_event[y])
+                if rx < ry:
+                    parent[ry] = rx
+                elif ry < rx:
+                    parent[rx] = ry
+        start = end
+    root = np.empty(m, np.int64)
+    gx = np.empty(m)
+    gy = np.empty(m)
+    for k in range(m):
+        root[k] = _find(parent, k)
+    for k in range(m):
+        r = root[k]
+        if r == k:
+            gx[k] = px[k]
+            gy[k] = py[k]
+    for k in range(m):
+        r = root[k]
+        if px[k] < gx[r] or (px[k] == gx[r] and py[k] < gy[r]):
+            gx[r] = px[k]
+            gy[r] = py[k]
+    for k in range(m):
+        gx[k] = gx[root[k]]
+        gy[k] = gy[root[k]]
+    return ent_piece[order], ent_event[order], root, gx, gy
 
 
 @njit
