@@ -398,6 +398,182 @@ def test_segments_crossing_at_a_free_vertex():
     assert len(mesh.points) == 5 and len(mesh.triangles) == 4
 
 
+def _concurrent_segments(rng, k, box=40):
+    """k segments with integer endpoints through one common rational point p = (a, b) / q
+    that is not representable: segment u -> (1 - q) u + (a, b) passes through p at
+    parameter 1 / q."""
+    q = int(rng.choice([3, 7, 11]))
+    a, b = (int(x) for x in rng.integers(1, 3 * q, 2))
+    while a % q == 0 or b % q == 0:
+        a, b = (int(x) for x in rng.integers(1, 3 * q, 2))
+    V, S, dirs = [], [], set()
+    while len(S) < k:
+        u = rng.integers(-3, 4, 2)
+        v = (1 - q) * u + np.array([a, b])
+        d = tuple(np.sign(v - u) * (v - u) // np.gcd.reduce(np.abs(v - u)))
+        if not np.any(u != v) or d in dirs:
+            continue  # one line per direction: no overlaps
+        dirs.add(d)
+        V += [u.tolist(), v.tolist()]
+        S.append([len(V) - 2, len(V) - 1])
+    return V, S, (Fraction(a, q), Fraction(b, q))
+
+
+def _boxed(V, S, margin=1):
+    """The PSLG inside a box around all its vertices (the box vertices first)."""
+    P = np.asarray(V, float)
+    lo, hi = P.min(axis=0) - margin, P.max(axis=0) + margin
+    box = [[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]]
+    Vb = box + [list(map(float, v)) for v in V]
+    Sb = [[0, 1], [1, 2], [2, 3], [3, 0]] + [[i + 4, j + 4] for i, j in S]
+    area = float((hi[0] - lo[0]) * (hi[1] - lo[1]))
+    return Vb, Sb, area
+
+
+def _permuted(V, S, rng):
+    """The same PSLG with the vertices permuted, every segment reversed and the segment
+    order shuffled; returns (V, S, new index of every old vertex)."""
+    n = len(V)
+    p = rng.permutation(n)
+    inv = np.empty(n, int)
+    inv[p] = np.arange(n)
+    V2 = [V[i] for i in p]
+    S2 = [[int(inv[b]), int(inv[a])] for a, b in S]
+    S2 = [S2[i] for i in rng.permutation(len(S2))]
+    return V2, S2, inv
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_concurrent_segments_one_crossing_vertex(seed):
+    """k segments through one non-representable point: one crossing vertex, at the same
+    coordinates whatever the vertex order and segment orientation, within a few ulps (of
+    the largest coordinate) of the exact point; every segment covered."""
+    rng = np.random.default_rng(seed)
+    V, S, (fx, fy) = _concurrent_segments(rng, 3 + seed % 3)
+    V, S, area = _boxed(V, S)
+    mesh = lepp.triangulate(V, S)
+    assert mesh.report["crossing_vertices"] == 1
+    assert_valid(mesh, {"vertices": V, "segments": S, "area": area})
+    x, y = mesh.points[len(V)]
+    ulp = np.spacing(np.abs(np.asarray(V, float)).max())
+    assert abs(Fraction(x) - fx) <= 4 * ulp and abs(Fraction(y) - fy) <= 4 * ulp
+    for _ in range(3):
+        V2, S2, _ = _permuted(V, S, rng)
+        m2 = lepp.triangulate(V2, S2)
+        assert m2.report["crossing_vertices"] == 1
+        assert m2.points[len(V2)].tolist() == [x, y]
+        assert_valid(m2, {"vertices": V2, "segments": S2, "area": area})
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_vertices_on_crossed_segments_kept(seed):
+    """Segments through lattice vertices exactly on them, overlapping each other
+    collinearly, crossed by random segments at rounded points: every vertex is meshed,
+    every segment covered, overlapping pieces give one crossing vertex per crossing."""
+    rng = np.random.default_rng(100 + seed)
+    V, S = [], []
+    for _ in range(2):
+        o = rng.integers(0, 10, 2)
+        d = rng.integers(1, 4, 2) * rng.choice([-1, 1], 2)
+        pts = [(o + i * d).tolist() for i in range(7)]
+        base = len(V)
+        V += pts
+        # overlapping collinear segments along the line (chains A-C, B-D, ...)
+        for i, j in [(0, 3), (1, 5), (2, 6), (4, 6)]:
+            S.append([base + i, base + j])
+    for _ in range(4):
+        V += rng.uniform(-15, 30, (2, 2)).tolist()
+        S.append([len(V) - 2, len(V) - 1])
+    V, S, area = _boxed(V, S)
+    mesh = lepp.triangulate(V, S)
+    assert "vertices_outside_domain" not in mesh.report
+    assert_valid(mesh, {"vertices": V, "segments": S, "area": area})
+    V2, S2, inv = _permuted(V, S, rng)
+    m2 = lepp.triangulate(V2, S2)
+    assert "vertices_outside_domain" not in m2.report
+    assert m2.report.get("crossing_vertices") == mesh.report.get("crossing_vertices")
+    assert_valid(m2, {"vertices": V2, "segments": S2, "area": area})
+
+
+def test_crossing_point_canonical():
+    """The rounded crossing of two segments does not depend on their order or
+    orientation, and an axis-parallel segment gives its coordinate exactly."""
+    from lepp.tri.constrain import crossing_point
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        xy = rng.uniform(-1, 1, (4, 2))
+        if rng.random() < 0.3:
+            xy[1, 1] = xy[0, 1]  # a horizontal segment
+        if check.orient_sign(xy[0], xy[1], xy[2]) * check.orient_sign(xy[0], xy[1], xy[3]) >= 0:
+            continue
+        if check.orient_sign(xy[2], xy[3], xy[0]) * check.orient_sign(xy[2], xy[3], xy[1]) >= 0:
+            continue
+        pts = {crossing_point(xy, a, b, c, d)
+               for (a, b), (c, d) in [((0, 1), (2, 3)), ((2, 3), (0, 1))]
+               for a, b in [(a, b), (b, a)] for c, d in [(c, d), (d, c)]}
+        assert len(pts) == 1
+        x, y = pts.pop()
+        if xy[1, 1] == xy[0, 1]:
+            assert y == xy[0, 1]
+
+
+def test_crossings_ordered_exactly_along_a_segment():
+    """Lines crossing a segment within ulps of one point (some exactly at it): the order
+    along the segment is the exact one and only the exactly equal crossings merge."""
+    from lepp.tri.constrain import order_crossings, segment_crossings
+    rng = np.random.default_rng(3)
+    for trial in range(20):
+        V, S, _ = _concurrent_segments(rng, 5)
+        xy = np.array(V, float)
+        # nudge the far endpoints of some lines by an ulp: crossings a hair apart
+        for k in range(1, 5):
+            if rng.random() < 0.5:
+                v = S[k][1]
+                xy[v, 0] = np.nextafter(xy[v, 0], np.inf)
+        seg = np.array(S, np.int64)
+        ci, cj, px, py, ti, tj, _ = segment_crossings(xy, seg)
+        piece, event, root, gx, gy = order_crossings(xy, seg, ci, cj, ti, tj, px, py)
+        F = [[Fraction(float(c)) for c in p] for p in xy]
+
+        def t_exact(s, o):
+            (ax, ay), (bx, by) = F[seg[s, 0]], F[seg[s, 1]]
+            (cx, cy), (dx, dy) = F[seg[o, 0]], F[seg[o, 1]]
+            u = (cx - ax) * (dy - ay) - (cy - ay) * (dx - ax)
+            w = (cx - bx) * (dy - by) - (cy - by) * (dx - bx)
+            return u / (u - w)
+
+        for s in np.unique(piece):
+            ev = event[piece == s]
+            other = [int(cj[e]) if ci[e] == s else int(ci[e]) for e in ev]
+            ts = [t_exact(s, o) for o in other]
+            assert ts == sorted(ts), (trial, s)
+            for k in range(1, len(ev)):
+                assert (root[ev[k]] == root[ev[k - 1]]) == (ts[k] == ts[k - 1])
+
+
+def _outside_mesh(points, triangles, p):
+    """p lies in no closed triangle of the mesh (exact)."""
+    T = np.asarray(triangles)
+    A, B, C = (points[T[:, k]] for k in range(3))
+    q = np.broadcast_to(np.asarray(p, float), A.shape)
+    inside = ((check.orient_sign(A, B, q) >= 0) & (check.orient_sign(B, C, q) >= 0)
+              & (check.orient_sign(C, A, q) >= 0))
+    return not inside.any()
+
+
+@pytest.mark.parametrize("case", regression_cases("cdt"))
+def test_regression_fixture_strict(case):
+    """Every cdt fixture with the strict checks: each input segment covered by a chain of
+    mesh edges, each input vertex meshed unless reported outside the domain, and those
+    reported outside lie outside the mesh."""
+    mesh = lepp.triangulate(case["vertices"], case.get("segments"), case.get("holes"),
+                            **(case.get("options") or {}))
+    assert_valid(mesh, {"vertices": case["vertices"], "segments": case.get("segments"),
+                        "holes": case.get("holes")})
+    for v in mesh.report.get("vertices_outside_domain", []):
+        assert _outside_mesh(mesh.points, mesh.triangles, case["vertices"][v]), v
+
+
 def test_boundary_through_vertex_on_it():
     """A square side given as one segment with an extra vertex on it."""
     V = [[0, 0], [4, 0], [4, 4], [0, 4], [2, 0], [1, 0], [2, 2]]
