@@ -497,7 +497,8 @@ def test_vertices_on_crossed_segments_kept(seed):
 
 def test_crossing_point_canonical():
     """The rounded crossing of two segments does not depend on their order or
-    orientation, and an axis-parallel segment gives its coordinate exactly."""
+    orientation, an axis-parallel segment gives its coordinate exactly, and the point
+    is within rounding of both lines even when they are nearly parallel."""
     from lepp.tri.constrain import crossing_point
     rng = np.random.default_rng(5)
     for _ in range(200):
@@ -515,6 +516,21 @@ def test_crossing_point_canonical():
         x, y = pts.pop()
         if xy[1, 1] == xy[0, 1]:
             assert y == xy[0, 1]
+    # nearly parallel segments (a tiny crossing angle): the crossing is ill-conditioned
+    # along the lines, but the point must stay on (near) both of them
+    for _ in range(200):
+        p0, d = rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2)
+        xy = np.array([p0 - d, p0 + d, p0 - d * 0.7, p0 + d * 1.3])
+        xy[2:] += rng.uniform(-1, 1, (2, 2)) * 1e-15
+        if check.orient_sign(xy[0], xy[1], xy[2]) * check.orient_sign(xy[0], xy[1], xy[3]) >= 0:
+            continue
+        if check.orient_sign(xy[2], xy[3], xy[0]) * check.orient_sign(xy[2], xy[3], xy[1]) >= 0:
+            continue
+        x, y = crossing_point(xy, 0, 1, 2, 3)
+        for i, j in [(0, 1), (2, 3)]:
+            u = xy[j] - xy[i]
+            dist = abs(u[0] * (y - xy[i, 1]) - u[1] * (x - xy[i, 0])) / np.hypot(*u)
+            assert dist < 1e-14, dist
 
 
 def test_crossings_ordered_exactly_along_a_segment():
@@ -531,7 +547,7 @@ def test_crossings_ordered_exactly_along_a_segment():
                 v = S[k][1]
                 xy[v, 0] = np.nextafter(xy[v, 0], np.inf)
         seg = np.array(S, np.int64)
-        ci, cj, px, py, ti, tj, _ = segment_crossings(xy, seg)
+        ci, cj, px, py, ti, tj = segment_crossings(xy, seg)
         piece, event, root, gx, gy = order_crossings(xy, seg, ci, cj, ti, tj, px, py)
         F = [[Fraction(float(c)) for c in p] for p in xy]
 
@@ -566,6 +582,8 @@ def test_regression_fixture_strict(case):
     """Every cdt fixture with the strict checks: each input segment covered by a chain of
     mesh edges, each input vertex meshed unless reported outside the domain, and those
     reported outside lie outside the mesh."""
+    if not (case.get("expect") or {}).get("strict", True):
+        pytest.skip("near-degenerate input: the tolerant collinearity test does not apply")
     mesh = lepp.triangulate(case["vertices"], case.get("segments"), case.get("holes"),
                             **(case.get("options") or {}))
     assert_valid(mesh, {"vertices": case["vertices"], "segments": case.get("segments"),

@@ -215,7 +215,8 @@ class _Engine:
 def _split_on_vertices(seg, seg_id, rows, eng):
     """Split the segments seg[rows] at the vertices lying exactly on their interiors.
 
-    Collinear overlapping segments so become repeats of the same pieces (dropped), and a
+    Collinear overlapping segments among them so become repeats of the same pieces
+    (dropped: an overlap is bounded by endpoints, which lie on the other segment), and a
     segment that is then cut at a rounded crossing keeps the vertices on it in its chain.
     Returns (seg, seg_id, the rows of the pieces of seg[rows], whether anything changed).
     """
@@ -232,28 +233,54 @@ def _split_on_vertices(seg, seg_id, rows, eng):
     return seg, seg_id, sub, True
 
 
+def _snap_to_ends(xy, seg, ci, cj, root, gx, gy):
+    """For each crossing group (indexed by its root): the endpoint of one of its segments
+    within 2 ulps (of the coordinates at hand) of the group's rounded point, or -1.
+
+    Such a crossing is the endpoint itself up to rounding; a new vertex there would make
+    a sliver far below the input's resolution, and the pieces ending a hair apart would
+    cross again round after round.  The nearest endpoint wins, ties by (x, y), so the
+    choice does not depend on the input order."""
+    m = len(ci)
+    ends = np.concatenate([seg[ci], seg[cj]], axis=1).ravel()          # 4 per crossing
+    ex, ey = xy[ends, 0], xy[ends, 1]
+    g = np.repeat(root, 4)
+    scale = np.maximum(np.abs(ex), np.abs(ey)).reshape(m, 4).max(axis=1)
+    scale = np.maximum(scale, np.maximum(np.abs(gx), np.abs(gy)))
+    d = np.maximum(np.abs(ex - gx[g]), np.abs(ey - gy[g]))
+    ok = np.flatnonzero(d <= 2 * np.spacing(np.repeat(scale, 4)))
+    out = np.full(m, -1, np.int64)
+    if len(ok):
+        order = ok[np.lexsort((ey[ok], ex[ok], d[ok], g[ok]))]
+        first = np.concatenate([[True], g[order][1:] != g[order][:-1]])
+        out[g[order][first]] = ends[order][first]
+    return out
+
+
 def _split_crossings(xy, seg, seg_id, eng, rounds=8):
     """Split segments at their proper crossings; new vertices are appended to xy and
     inserted in the triangulation of `eng` (an _Engine).
 
-    Each round: the segments that cross or overlap another one collinearly are first
-    split at the vertices exactly on them (walks in the triangulation); then their
-    crossings are ordered exactly along each segment, the crossings that are one point
-    (overlapping or concurrent segments) get one vertex, at the canonical rounded point,
-    and the segments are replaced by their chains through the crossing vertices.  A
-    rounded point may make new crossings: the next round splits those."""
+    Each round: the segments that cross another one are first split at the vertices
+    exactly on them (walks in the triangulation), so that collinear overlapping segments
+    crossing a third one become the same pieces and a segment cut at a rounded crossing
+    keeps the vertices on it; then the crossings are ordered exactly along each segment,
+    the crossings that are one point (overlapping or concurrent segments) get one
+    vertex, at the canonical rounded point, and the segments are replaced by their
+    chains through the crossing vertices.  A rounded point may make new crossings: the
+    next round splits those.  Overlaps that cross nothing are left to segment recovery."""
     added = 0
     for _ in range(rounds):
         if len(seg) < 2:
             return xy, seg, seg_id, added
-        ci, cj, px, py, ti, tj, ov = segment_crossings(xy, seg)
-        if len(ci) == 0 and not ov.any():
+        ci, cj, px, py, ti, tj = segment_crossings(xy, seg)
+        if len(ci) == 0:
             return xy, seg, seg_id, added
-        rows = np.unique(np.concatenate([ci, cj, np.flatnonzero(ov)]))
+        rows = np.unique(np.concatenate([ci, cj]))
         seg, seg_id, rows, changed = _split_on_vertices(seg, seg_id, rows, eng)
-        if changed and len(ci):
+        if changed:
             # the pieces cross only what their segments crossed: look among them only
-            ci, cj, px, py, ti, tj, _ = segment_crossings(xy, seg[rows])
+            ci, cj, px, py, ti, tj = segment_crossings(xy, seg[rows])
             ci, cj = rows[ci], rows[cj]
         if len(ci) == 0:
             return xy, seg, seg_id, added
@@ -263,6 +290,8 @@ def _split_crossings(xy, seg, seg_id, eng, rounds=8):
         starts = eng.VE[seg[ci[groups], 0] + SUPER].astype(np.int64)
         found = find_vertices(eng.P, eng.V, eng.TW, eng.ALIVE, gx[groups], gy[groups],
                               starts, eng.n_tri)
+        near = _snap_to_ends(xy, seg, ci, cj, root, gx, gy)
+        found = np.where(found >= 0, found, np.where(near >= 0, near + SUPER, -1)[groups])
         vid = np.empty(len(root), np.int64)
         new_pts = []
         fresh = {}

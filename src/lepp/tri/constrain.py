@@ -3,8 +3,8 @@
 Segments are recovered by Sloan's flip method (queue of crossing edges, flip those whose
 quadrilateral is strictly convex) followed by constrained Lawson legalisation of the new
 edges.  A vertex lying exactly on a segment splits it.  Crossing segments are split
-beforehand (mesh2d._split_crossings): `segment_crossings` finds the crossings and collinear
-overlaps, `vertices_on_segments` the vertices exactly on those segments (walks in the
+beforehand (mesh2d._split_crossings): `segment_crossings` finds the crossings,
+`vertices_on_segments` the vertices exactly on the crossing segments (walks in the
 Delaunay triangulation), `order_crossings` orders the crossings exactly along each segment
 and merges those at one point, `crossing_point` rounds a crossing canonically, and the
 driver inserts the crossing points as vertices.
@@ -459,8 +459,10 @@ def crossing_point(xy, a, b, c, d):
 
     Canonical: the same for either order of the two segments and of their endpoints
     (each segment is taken from its (x, y)-smaller endpoint, the (x, y)-smaller segment
-    first).  Each coordinate comes from the segment that spans less of it (exact on an
-    axis-parallel segment), the first segment on a tie.
+    first).  Computed along one segment -- the longer one (the error along it grows
+    with the length of the other; the first one on a tie) -- so that the point is on
+    that line up to rounding and near the other even when the two are nearly parallel;
+    the constant coordinate of an axis-parallel segment is kept exactly.
     """
     if _lex_less(xy, b, a):
         a, b = b, a
@@ -468,40 +470,29 @@ def crossing_point(xy, a, b, c, d):
         c, d = d, c
     if _lex_less(xy, c, a) or (c == a and _lex_less(xy, d, b)):
         a, b, c, d = c, d, a, b
-    px, py = _along(xy, a, b, c, d)
-    qx, qy = _along(xy, c, d, a, b)
-    x = qx if abs(xy[d, 0] - xy[c, 0]) < abs(xy[b, 0] - xy[a, 0]) else px
-    y = qy if abs(xy[d, 1] - xy[c, 1]) < abs(xy[b, 1] - xy[a, 1]) else py
+    l1 = (xy[b, 0] - xy[a, 0]) ** 2 + (xy[b, 1] - xy[a, 1]) ** 2
+    l2 = (xy[d, 0] - xy[c, 0]) ** 2 + (xy[d, 1] - xy[c, 1]) ** 2
+    if l2 > l1:
+        a, b, c, d = c, d, a, b
+    x, y = _along(xy, a, b, c, d)
+    if xy[c, 0] == xy[d, 0]:
+        x = xy[c, 0]
+    if xy[c, 1] == xy[d, 1]:
+        y = xy[c, 1]
     return x, y
 
 
 @njit
-def _collinear_overlap(xy, a, b, c, d):
-    """Segments a-b and c-d lie on one line and share more than a point (exact)."""
-    if orient2d(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1]) != 0.0:
-        return False
-    if orient2d(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[d, 0], xy[d, 1]) != 0.0:
-        return False
-    k = 0 if xy[a, 0] != xy[b, 0] else 1  # the line is not perpendicular to axis k
-    lo1 = min(xy[a, k], xy[b, k])
-    hi1 = max(xy[a, k], xy[b, k])
-    lo2 = min(xy[c, k], xy[d, k])
-    hi2 = max(xy[c, k], xy[d, k])
-    return max(lo1, lo2) < min(hi1, hi2)
-
-
-@njit
 def segment_crossings(xy, seg):
-    """Proper crossings between segments (interiors crossing at one point), and
-    collinear overlaps.
+    """Proper crossings between segments (interiors crossing at one point).
 
     A sweep over segments sorted by their smallest x; exact orientation tests.  Returns
-    arrays (i, j, px, py, ti, tj, overlap): the two segments, the rounded crossing point
+    arrays (i, j, px, py, ti, tj): the two segments, the rounded crossing point
     (`crossing_point`: the same for any order and orientation of the two segments) and
-    its parameters along each segment; overlap[k] is 1 when segment k lies on one line
-    with another segment and shares more than a point with it (such segments must be
-    split at the vertices on them before they are split at crossings, see
-    `vertices_on_segments`).  Segments sharing an endpoint cannot cross properly.
+    its parameters along each segment.  Segments sharing an endpoint cannot cross
+    properly; collinear overlaps are not crossings (the driver splits the crossing
+    segments at the vertices on them first, so overlapping segments that cross a third
+    one become the same pieces; the others are left to segment recovery).
     """
     s = seg.shape[0]
     minx = np.empty(s)
@@ -516,7 +507,6 @@ def segment_crossings(xy, seg):
         miny[k] = min(xy[a, 1], xy[b, 1])
         maxy[k] = max(xy[a, 1], xy[b, 1])
     order = np.argsort(minx, kind="mergesort")
-    overlap = np.zeros(s, np.uint8)
     cap = 16
     oi = np.empty(cap, np.int64)
     oj = np.empty(cap, np.int64)
@@ -538,28 +528,9 @@ def segment_crossings(xy, seg):
             c = seg[j, 0]
             d = seg[j, 1]
             if c == a or c == b or d == a or d == b:
-                # a shared endpoint: overlapping if the other ends point the same way
-                if (c == a or c == b) and (d == a or d == b):
-                    continue
-                u = a if (c == a or d == a) else b
-                w = b if u == a else a
-                z = d if (c == a or c == b) else c
-                # pointing the same way from u: the coordinate differences agree in sign
-                # (a cheap necessary condition: most chains turn, few double back)
-                if np.sign(xy[w, 0] - xy[u, 0]) == np.sign(xy[z, 0] - xy[u, 0]) and \
-                        np.sign(xy[w, 1] - xy[u, 1]) == np.sign(xy[z, 1] - xy[u, 1]) and \
-                        orient2d(xy[u, 0], xy[u, 1], xy[w, 0], xy[w, 1],
-                                 xy[z, 0], xy[z, 1]) == 0.0:
-                    overlap[i] = 1
-                    overlap[j] = 1
                 continue
             o1 = orient2d(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1])
             o2 = orient2d(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[d, 0], xy[d, 1])
-            if o1 == 0.0 and o2 == 0.0:
-                if _collinear_overlap(xy, a, b, c, d):
-                    overlap[i] = 1
-                    overlap[j] = 1
-                continue
             if not ((o1 > 0.0 and o2 < 0.0) or (o1 < 0.0 and o2 > 0.0)):
                 continue
             o3 = orient2d(xy[c, 0], xy[c, 1], xy[d, 0], xy[d, 1], xy[a, 0], xy[a, 1])
@@ -591,7 +562,7 @@ def segment_crossings(xy, seg):
             oti[n] = ti
             otj[n] = tj
             n += 1
-    return oi[:n], oj[:n], ox[:n], oy[:n], oti[:n], otj[:n], overlap
+    return oi[:n], oj[:n], ox[:n], oy[:n], oti[:n], otj[:n]
 
 
 @njit
