@@ -9,6 +9,8 @@ Delaunay triangulation), `order_crossings` orders the crossings exactly along ea
 and merges those at one point, `crossing_point` rounds a crossing canonically, and the
 driver inserts the crossing points as vertices.
 """
+import math
+
 import numpy as np
 
 from .._jit import njit
@@ -486,7 +488,8 @@ def crossing_point(xy, a, b, c, d):
 def segment_crossings(xy, seg):
     """Proper crossings between segments (interiors crossing at one point).
 
-    A sweep over segments sorted by their smallest x; exact orientation tests.  Returns
+    A uniform grid of bounding boxes finds the candidate pairs; exact orientation tests.
+    Returns
     arrays (i, j, px, py, ti, tj): the two segments, the rounded crossing point
     (`crossing_point`: the same for any order and orientation of the two segments) and
     its parameters along each segment.  Segments sharing an endpoint cannot cross
@@ -506,7 +509,6 @@ def segment_crossings(xy, seg):
         maxx[k] = max(xy[a, 0], xy[b, 0])
         miny[k] = min(xy[a, 1], xy[b, 1])
         maxy[k] = max(xy[a, 1], xy[b, 1])
-    order = np.argsort(minx, kind="mergesort")
     cap = 16
     oi = np.empty(cap, np.int64)
     oj = np.empty(cap, np.int64)
@@ -515,54 +517,145 @@ def segment_crossings(xy, seg):
     oti = np.empty(cap)
     otj = np.empty(cap)
     n = 0
-    for ii in range(s):
-        i = order[ii]
-        a = seg[i, 0]
-        b = seg[i, 1]
-        for jj in range(ii + 1, s):
-            j = order[jj]
-            if minx[j] > maxx[i]:
-                break
-            if miny[j] > maxy[i] or maxy[j] < miny[i]:
-                continue
-            c = seg[j, 0]
-            d = seg[j, 1]
-            if c == a or c == b or d == a or d == b:
-                continue
-            o1 = orient2d(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1])
-            o2 = orient2d(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[d, 0], xy[d, 1])
-            if not ((o1 > 0.0 and o2 < 0.0) or (o1 < 0.0 and o2 > 0.0)):
-                continue
-            o3 = orient2d(xy[c, 0], xy[c, 1], xy[d, 0], xy[d, 1], xy[a, 0], xy[a, 1])
-            o4 = orient2d(xy[c, 0], xy[c, 1], xy[d, 0], xy[d, 1], xy[b, 0], xy[b, 1])
-            if not ((o3 > 0.0 and o4 < 0.0) or (o3 < 0.0 and o4 > 0.0)):
-                continue
-            ti = o3 / (o3 - o4)
-            tj = o1 / (o1 - o2)
-            px, py = crossing_point(xy, a, b, c, d)
-            if n == cap:
-                cap *= 2
-                oi2 = np.empty(cap, np.int64)
-                oj2 = np.empty(cap, np.int64)
-                ox2 = np.empty(cap)
-                oy2 = np.empty(cap)
-                oti2 = np.empty(cap)
-                otj2 = np.empty(cap)
-                oi2[:n] = oi
-                oj2[:n] = oj
-                ox2[:n] = ox
-                oy2[:n] = oy
-                oti2[:n] = oti
-                otj2[:n] = otj
-                oi, oj, ox, oy, oti, otj = oi2, oj2, ox2, oy2, oti2, otj2
-            oi[n] = i
-            oj[n] = j
-            ox[n] = px
-            oy[n] = py
-            oti[n] = ti
-            otj[n] = tj
+    if s < 2:
+        return oi[:0], oj[:0], ox[:0], oy[:0], oti[:0], otj[:0]
+    # broad phase: a uniform grid of cells about a quarter of a segment long.  Each
+    # segment is listed in the cells it passes through (per column of cells, the rows
+    # its y-range over that column covers, widened by a relative 1e-9 of a cell so that
+    # rounding cannot drop a cell it touches); a pair is then tested once, from its lower
+    # segment, with a stamp per segment.  A sweep over x alone, or bounding-box cells,
+    # is quadratic when many segments share a range (a jagged coastline: 400k segments
+    # took 2.6 s, 1M ~20 s).
+    x0 = minx.min()
+    y0 = miny.min()
+    w = maxx.max() - x0
+    hgt = maxy.max() - y0
+    ext = 0.0
+    for k in range(s):
+        ext += max(maxx[k] - minx[k], maxy[k] - miny[k])
+    h = max(0.25 * ext / s, max(w, hgt) / (4.0 * s))
+    if w * hgt > 0.0:
+        h = max(h, math.sqrt(w * hgt / (4.0 * s)))
+    nothing = np.empty(0, np.int64)
+    while True:
+        nx = int(w / h) + 1
+        ny = int(hgt / h) + 1
+        entries = 0
+        for k in range(s):
+            entries += _segment_cells(xy, seg, k, x0, y0, h, nx, ny, nothing, 0)
+        if entries <= 32 * s + 1024 and nx * ny <= 16 * s + 1024:
+            break
+        h *= 2.0
+    kstart = np.zeros(s + 1, np.int64)
+    cells = np.empty(entries, np.int64)
+    m = 0
+    for k in range(s):
+        m += _segment_cells(xy, seg, k, x0, y0, h, nx, ny, cells, m)
+        kstart[k + 1] = m
+    cstart = np.zeros(nx * ny + 1, np.int64)
+    for e in range(entries):
+        cstart[cells[e] + 1] += 1
+    for c in range(nx * ny):
+        cstart[c + 1] += cstart[c]
+    fill = cstart[:-1].copy()
+    ids = np.empty(entries, np.int64)
+    for k in range(s):
+        for e in range(kstart[k], kstart[k + 1]):
+            c = cells[e]
+            ids[fill[c]] = k
+            fill[c] += 1
+    stamp = np.full(s, -1, np.int64)
+    for i in range(s):
+        for e in range(kstart[i], kstart[i + 1]):
+            c = cells[e]
+            for q in range(cstart[c], cstart[c + 1]):
+                j = ids[q]
+                if j <= i or stamp[j] == i:
+                    continue
+                stamp[j] = i
+                if minx[j] > maxx[i] or maxx[j] < minx[i] or \
+                        miny[j] > maxy[i] or maxy[j] < miny[i]:
+                    continue
+                a = seg[i, 0]
+                b = seg[i, 1]
+                cc = seg[j, 0]
+                d = seg[j, 1]
+                if cc == a or cc == b or d == a or d == b:
+                    continue
+                o1 = orient2d(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[cc, 0], xy[cc, 1])
+                o2 = orient2d(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[d, 0], xy[d, 1])
+                if not ((o1 > 0.0 and o2 < 0.0) or (o1 < 0.0 and o2 > 0.0)):
+                    continue
+                o3 = orient2d(xy[cc, 0], xy[cc, 1], xy[d, 0], xy[d, 1], xy[a, 0], xy[a, 1])
+                o4 = orient2d(xy[cc, 0], xy[cc, 1], xy[d, 0], xy[d, 1], xy[b, 0], xy[b, 1])
+                if not ((o3 > 0.0 and o4 < 0.0) or (o3 < 0.0 and o4 > 0.0)):
+                    continue
+                ti = o3 / (o3 - o4)
+                tj = o1 / (o1 - o2)
+                px, py = crossing_point(xy, a, b, cc, d)
+                if n == cap:
+                    cap *= 2
+                    oi2 = np.empty(cap, np.int64)
+                    oj2 = np.empty(cap, np.int64)
+                    ox2 = np.empty(cap)
+                    oy2 = np.empty(cap)
+                    oti2 = np.empty(cap)
+                    otj2 = np.empty(cap)
+                    oi2[:n] = oi
+                    oj2[:n] = oj
+                    ox2[:n] = ox
+                    oy2[:n] = oy
+                    oti2[:n] = oti
+                    otj2[:n] = otj
+                    oi, oj, ox, oy, oti, otj = oi2, oj2, ox2, oy2, oti2, otj2
+                oi[n] = i
+                oj[n] = j
+                ox[n] = px
+                oy[n] = py
+                oti[n] = ti
+                otj[n] = tj
+                n += 1
+    # a fixed order (by segment pair), independent of the grid
+    order = np.argsort(oi[:n] * s + oj[:n])
+    return oi[order], oj[order], ox[order], oy[order], oti[order], otj[order]
+
+
+@njit
+def _segment_cells(xy, seg, k, x0, y0, h, nx, ny, out, m):
+    """The grid cells segment k passes through (conservatively), written to out[m:] if
+    out is large enough; returns their count."""
+    ax = xy[seg[k, 0], 0]
+    ay = xy[seg[k, 0], 1]
+    bx = xy[seg[k, 1], 0]
+    by = xy[seg[k, 1], 1]
+    if bx < ax:
+        ax, ay, bx, by = bx, by, ax, ay
+    gx0 = min(int((ax - x0) / h), nx - 1)
+    gx1 = min(int((bx - x0) / h), nx - 1)
+    slope_ok = bx > ax
+    n = 0
+    for gx in range(gx0, gx1 + 1):
+        if slope_ok:
+            xl = max(ax, x0 + gx * h)
+            xr = min(bx, x0 + (gx + 1) * h)
+            yl = ay + (by - ay) * ((xl - ax) / (bx - ax))
+            yr = ay + (by - ay) * ((xr - ax) / (bx - ax))
+            ylo = min(yl, yr)
+            yhi = max(yl, yr)
+            ylo = max(ylo, min(ay, by))
+            yhi = min(yhi, max(ay, by))
+        else:
+            ylo = min(ay, by)
+            yhi = max(ay, by)
+        # rounding of the y values: far below a cell, but relative to the coordinates
+        pad = 1e-9 * h + 1e-14 * (abs(ylo) + abs(yhi))
+        gy0 = max(int((ylo - pad - y0) / h), 0)
+        gy1 = min(int((yhi + pad - y0) / h), ny - 1)
+        for gy in range(gy0, gy1 + 1):
+            if m + n < out.shape[0]:
+                out[m + n] = gy * nx + gx
             n += 1
-    return oi[:n], oj[:n], ox[:n], oy[:n], oti[:n], otj[:n]
+    return n
 
 
 @njit
