@@ -11,7 +11,7 @@ from .trimesh import TriMesh
 from .tri.mesh import SUPER, HULL, new_state, grow
 from .tri.delaunay import (build_delaunay, insert_vertices, insertion_order, locate,
                            locate_scan)
-from .tri.constrain import (convex_hull, hull_candidates, insert_segment, flood,
+from .tri.constrain import (convex_hull, hull_candidates, insert_segments, flood,
                             edge_toward, segment_crossings, vertices_on_segments,
                             order_crossings, find_vertices, legalize_all, outer_triangles,
                             finish_carving, compact)
@@ -443,33 +443,35 @@ def build_cdt(vertices, segments=None, holes=None, regions=None, segment_markers
     lbuf = np.empty(16 * qcap, np.int32)
     need_sweep = False
 
-    def _insert(a, b, mark):
+    def _insert_all(ends, marks, offset):
+        """Insert segments ends[k] (+ offset) with markers marks[k]; returns (code, k,
+        info) of the first one that failed, or (OK, len(ends), 0)."""
         nonlocal qbuf, lbuf, need_sweep
+        k = 0
         while True:
-            code, info = insert_segment(P, V, TW, C, VE, a, b, mark, qbuf, lbuf)
+            code, k, info, over = insert_segments(P, V, TW, C, VE, ends, marks, k, qbuf,
+                                                  lbuf, offset)
+            need_sweep |= bool(over)
             if code == FULL:
                 qbuf = np.empty(2 * len(qbuf), np.int32)
                 lbuf = np.empty(2 * len(lbuf), np.int32)
                 continue
-            if code == -FULL:  # legalisation overflowed: a global sweep will finish it
-                need_sweep = True
-                return OK, 0
-            return code, info
+            return code, k, info
 
     if not no_segments:
-        for k in range(len(hull)):
-            code, info = _insert(int(hull[k]), int(hull[(k + 1) % len(hull)]), HULL)
-            if code != OK:
-                raise RuntimeError(f"lepp internal error: hull recovery failed ({code})")
-    for k in range(len(seg)):
-        code, info = _insert(int(seg[k, 0]) + SUPER, int(seg[k, 1]) + SUPER, k + 1)
-        if code == CROSSING:
-            j = int(info) - 1
-            raise InputError(f"segment {int(seg_id[k])} crosses segment "
-                             f"{int(seg_id[j]) if j >= 0 else '(hull)'} and could not be "
-                             "split", [int(seg_id[k])])
+        hull_ends = np.stack([hull, np.roll(hull, -1)], axis=1).astype(np.int64)
+        code, k, info = _insert_all(hull_ends, np.full(len(hull), HULL, np.int32), 0)
         if code != OK:
-            raise RuntimeError(f"lepp internal error: segment recovery failed ({code})")
+            raise RuntimeError(f"lepp internal error: hull recovery failed ({code})")
+    code, k, info = _insert_all(np.ascontiguousarray(seg, dtype=np.int64),
+                                np.arange(1, len(seg) + 1, dtype=np.int32), SUPER)
+    if code == CROSSING:
+        j = int(info) - 1
+        raise InputError(f"segment {int(seg_id[k])} crosses segment "
+                         f"{int(seg_id[j]) if j >= 0 else '(hull)'} and could not be "
+                         "split", [int(seg_id[k])])
+    if code != OK:
+        raise RuntimeError(f"lepp internal error: segment recovery failed ({code})")
     if need_sweep:
         legalize_all(P, V, TW, C, VE, ALIVE, n_tri)
 

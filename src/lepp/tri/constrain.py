@@ -227,6 +227,27 @@ def _legalize_pairs(P, V, TW, C, VE, stack, ns):
 
 
 @njit
+def insert_segments(P, V, TW, C, VE, ends, marks, start, qbuf, lbuf, offset):
+    """insert_segment for ends[k] + offset with marker marks[k], k = start, start + 1, ...
+
+    One call for all the segments (a Python loop over a million segments cost more than
+    the insertions).  Returns (code, k, info, overflowed): code OK when all are in; else
+    the code and info of segment k (FULL: grow the buffers and call again from k; the
+    others are errors).  `overflowed` tells that some legalisation stack overflowed
+    (-FULL of insert_segment): the caller must finish with legalize_all."""
+    overflowed = False
+    for k in range(start, ends.shape[0]):
+        code, info = insert_segment(P, V, TW, C, VE, ends[k, 0] + offset, ends[k, 1] + offset,
+                                    marks[k], qbuf, lbuf)
+        if code == -FULL:
+            overflowed = True
+            continue
+        if code != OK:
+            return code, k, info, overflowed
+    return OK, ends.shape[0], 0, overflowed
+
+
+@njit
 def insert_segment(P, V, TW, C, VE, a, b, mark, qbuf, lbuf):
     """Make a -> b a chain of constrained mesh edges carrying `mark`.
 
