@@ -170,38 +170,55 @@ def locate_scan(P, V, ALIVE, px, py, n_tri):
 
 # --------------------------------------------------------------------------- legalise
 @njit(refcount=False)
+def _lawson(P, V, TW, C, VE, stack, ns, outer4):
+    """Constrained Lawson flips over the half-edges stack[:ns]: a free edge whose
+    opposite vertex d lies strictly inside the circumcircle of its triangle (a, b, c)
+    flips (its quadrilateral is then convex).  After a flip the outer edges of the new
+    pair are pushed: those opposite c (a -> d, d -> b), and with `outer4` also c -> a
+    and b -> c.  Returns the number of flips, or -1 if the stack overflowed."""
+    flips = 0
+    while ns > 0:
+        ns -= 1
+        e = stack[ns]
+        f = TW[e]
+        if f < 0 or C[e] != 0:
+            continue
+        a = V[e]
+        b = V[nxt(e)]
+        c = V[prv(e)]
+        d = V[prv(f)]
+        if incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
+                    P[d, 0], P[d, 1]) > 0.0:
+            t0 = e // 3
+            t1 = f // 3
+            flip(V, TW, C, VE, e)
+            flips += 1
+            # t0 = (c, a, d): 3*t0 is c -> a, 3*t0 + 1 is a -> d;
+            # t1 = (d, b, c): 3*t1 is d -> b, 3*t1 + 1 is b -> c
+            if ns + (4 if outer4 else 2) > stack.shape[0]:
+                return -1
+            stack[ns] = 3 * t0 + 1
+            stack[ns + 1] = 3 * t1
+            ns += 2
+            if outer4:
+                stack[ns] = 3 * t0
+                stack[ns + 1] = 3 * t1 + 1
+                ns += 2
+    return flips
+
+
+@njit(refcount=False)
 def legalize_around(P, V, TW, C, VE, p, stack, nstack):
     """Lawson flips after inserting vertex p.
 
     `stack[:nstack]` holds half-edges whose opposite vertex is p.  An edge is flipped when
     it is not constrained and the vertex across it lies strictly inside the circumcircle
     of (a, b, p): the one legalisation routine for Delaunay and constrained Delaunay, the
-    constraint marker being its only hook.  Returns the number of flips.
+    constraint marker being its only hook (p is the vertex opposite every stacked edge,
+    so the edges at p, Delaunay by construction, are never pushed).  Returns the number
+    of flips, or -1 if the stack overflowed.
     """
-    flips = 0
-    while nstack > 0:
-        nstack -= 1
-        e = stack[nstack]
-        f = TW[e]
-        if f < 0 or C[e] != 0:
-            continue
-        a = V[e]
-        b = V[nxt(e)]
-        d = V[prv(f)]
-        if incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[p, 0], P[p, 1],
-                    P[d, 0], P[d, 1]) > 0.0:
-            t0 = e // 3
-            t1 = f // 3
-            flip(V, TW, C, VE, e)
-            flips += 1
-            # t0 = (p, a, d): edge a -> d opposite p is 3*t0 + 1
-            # t1 = (d, b, p): edge d -> b opposite p is 3*t1
-            if nstack + 2 > stack.shape[0]:
-                return -1
-            stack[nstack] = 3 * t0 + 1
-            stack[nstack + 1] = 3 * t1
-            nstack += 2
-    return flips
+    return _lawson(P, V, TW, C, VE, stack, nstack, False)
 
 
 @njit(refcount=False)
@@ -240,32 +257,7 @@ def legalize_star(P, V, TW, C, VE, p, stack):
             e = g
         if g == start:
             break
-    flips = 0
-    while ns > 0:
-        ns -= 1
-        e = stack[ns]
-        f = TW[e]
-        if f < 0 or C[e] != 0:
-            continue
-        a = V[e]
-        b = V[nxt(e)]
-        c = V[prv(e)]
-        d = V[prv(f)]
-        if incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
-                    P[d, 0], P[d, 1]) > 0.0:
-            t0 = e // 3
-            t1 = f // 3
-            flip(V, TW, C, VE, e)
-            flips += 1
-            # t0 = (c, a, d) and t1 = (d, b, c): their outer edges c->a, a->d, d->b, b->c
-            if ns + 4 > stack.shape[0]:
-                return -1
-            stack[ns] = 3 * t0
-            stack[ns + 1] = 3 * t0 + 1
-            stack[ns + 2] = 3 * t1
-            stack[ns + 3] = 3 * t1 + 1
-            ns += 4
-    return flips
+    return _lawson(P, V, TW, C, VE, stack, ns, True)
 
 
 @njit(refcount=False)
