@@ -168,13 +168,24 @@ def _region_areas(st, run, max_area):
     run.AMAX[:n_tri] = amax
 
 
+def _corners(st, slots):
+    """Corner coordinates (k, 3, 2) of the triangles in the given slots."""
+    return st.P[st.V.reshape(-1, 3)[slots]]
+
+
+def _areas(pts):
+    """Areas of triangles given by their counter-clockwise corners (k, 3, 2)."""
+    d1 = pts[:, 1] - pts[:, 0]
+    d2 = pts[:, 2] - pts[:, 0]
+    return 0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
+
+
 def _apply_size(st, run, size):
     """Area bound per triangle from the size function at its centroid (equilateral area
     of the target edge length); returns how many triangles are still too large."""
     n_tri = int(run.CT[0])
     alive = np.flatnonzero(st.ALIVE[:n_tri])
-    tv = st.V[: 3 * n_tri].reshape(-1, 3)[alive]
-    pts = st.P[tv]
+    pts = _corners(st, alive)
     cen = pts.mean(axis=1)
     h = np.asarray(size(cen[:, 0], cen[:, 1]), dtype=np.float64)
     if h.shape == ():
@@ -183,10 +194,7 @@ def _apply_size(st, run, size):
         raise InputError("size(x, y) must return positive finite edge lengths, one per point")
     bound = math.sqrt(3.0) / 4.0 * h * h
     run.AMAX[alive] = np.minimum(run.AMAX[alive], bound)
-    d1 = pts[:, 1] - pts[:, 0]
-    d2 = pts[:, 2] - pts[:, 0]
-    area = 0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
-    return int(np.sum(area > bound))
+    return int(np.sum(_areas(pts) > bound))
 
 
 def _presize(st, run, max_v, max_t):
@@ -198,11 +206,7 @@ def _presize(st, run, max_v, max_t):
     alive = (st.ALIVE[:n_tri] != 0) & np.isfinite(amax) & (amax > 0)
     if not alive.any():
         return
-    tv = st.V[: 3 * n_tri].reshape(-1, 3)[alive]
-    pts = st.P[tv]
-    d1 = pts[:, 1] - pts[:, 0]
-    d2 = pts[:, 2] - pts[:, 0]
-    area = 0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
+    area = _areas(_corners(st, np.flatnonzero(alive)))
     est = 1.6 * float(np.sum(area / amax[alive])) + int(run.CT[5])
     est = min(est, 2.0 * (max_v - int(run.CT[1])) + int(run.CT[5]), float(max_t), 5e7)
     more_t = int(est) - int(run.CT[0])

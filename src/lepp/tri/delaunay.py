@@ -8,7 +8,7 @@ import numpy as np
 from .._jit import njit
 from .._codes import NONE, OK, DUPLICATE, FAILED, FULL
 from ..predicates import orient2d, incircle
-from .mesh import nxt, prv
+from .mesh import nxt, prv, star_of
 from .topology import flip, split_triangle, split_edge
 
 
@@ -232,32 +232,16 @@ def legalize_star(P, V, TW, C, VE, p, stack):
     Here every free edge with an opposite vertex strictly inside its circumcircle flips (its
     quadrilateral is then convex), and the four outer edges are checked again.  Returns
     the number of flips, or -1 if the stack overflowed."""
-    ns = 0
-    start = VE[p]
-    e = start
-    # counter-clockwise around p; then clockwise from the start if a boundary is met
-    for direction in range(2):
-        e = start
-        while True:
-            if direction == 0 or e != start:
-                t = e // 3
-                if ns + 3 > stack.shape[0]:
-                    return -1
-                stack[ns] = 3 * t
-                stack[ns + 1] = 3 * t + 1
-                stack[ns + 2] = 3 * t + 2
-                ns += 3
-            if direction == 0:
-                g = TW[prv(e)]
-            else:
-                g = TW[e]
-                g = nxt(g) if g >= 0 else g
-            if g < 0 or g == start:
-                break
-            e = g
-        if g == start:
-            break
-    return _lawson(P, V, TW, C, VE, stack, ns, True)
+    m = star_of(V, TW, VE, p, stack)
+    if m == stack.shape[0] or 3 * m > stack.shape[0]:
+        return -1
+    # the triangles of the star -> their three half-edges, in place from the end
+    for i in range(m - 1, -1, -1):
+        t = stack[i]
+        stack[3 * i] = 3 * t
+        stack[3 * i + 1] = 3 * t + 1
+        stack[3 * i + 2] = 3 * t + 2
+    return _lawson(P, V, TW, C, VE, stack, 3 * m, True)
 
 
 @njit(refcount=False)

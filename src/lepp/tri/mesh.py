@@ -91,3 +91,34 @@ def grow(arr, new_len, fill):
     out[: len(arr)] = arr
     out[len(arr):] = fill
     return out
+
+
+@njit(refcount=False)
+def star_of(V, TW, VE, p, out):
+    """Triangles around vertex p into `out` (at most its length); returns their count."""
+    start = VE[p]
+    e = start
+    n = 0
+    boundary = False
+    while True:
+        if n < out.shape[0]:
+            out[n] = e // 3
+        n += 1
+        f = TW[prv(e)]
+        if f < 0:
+            boundary = True
+            break
+        e = f
+        if e == start:
+            break
+    if boundary:
+        e = start
+        while True:
+            f = TW[e]
+            if f < 0:
+                break
+            e = nxt(f)
+            if n < out.shape[0]:
+                out[n] = e // 3
+            n += 1
+    return min(n, out.shape[0])

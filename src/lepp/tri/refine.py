@@ -19,7 +19,7 @@ import numpy as np
 from .._jit import njit
 from ..predicates import orient2d
 from .._codes import OK, FULL
-from .mesh import nxt, prv, find_edge
+from .mesh import nxt, prv, find_edge, star_of
 from .topology import split_edge, split_triangle
 from .delaunay import legalize_around, legalize_star
 from .lepp import choose_point
@@ -343,37 +343,6 @@ def insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, mode, e, px, py, stac
                 CT[13] = 1
     CT[4] += 1
     return p
-
-
-@njit(refcount=False)
-def star_of(V, TW, VE, p, out):
-    """Triangles around vertex p into `out`; returns their count."""
-    start = VE[p]
-    e = start
-    n = 0
-    boundary = False
-    while True:
-        if n < out.shape[0]:
-            out[n] = e // 3
-        n += 1
-        f = TW[prv(e)]
-        if f < 0:
-            boundary = True
-            break
-        e = f
-        if e == start:
-            break
-    if boundary:
-        e = start
-        while True:
-            f = TW[e]
-            if f < 0:
-                break
-            e = nxt(f)
-            if n < out.shape[0]:
-                out[n] = e // 3
-            n += 1
-    return min(n, out.shape[0])
 
 
 @njit(refcount=False)
