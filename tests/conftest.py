@@ -218,7 +218,30 @@ def assert_valid(mesh, pslg, refined=False, min_angle=None, *, area=True,
     if min_angle is not None:
         opts["min_angle"] = min_angle
         opts["angle_exempt"] = rep.get("small_input_angle_triangles", [])
-    return check_mesh(mesh.points, mesh.triangles, **opts)
+    stats = check_mesh(mesh.points, mesh.triangles, **opts)
+    if min_angle is not None:
+        assert_exemptions(mesh, V, S, min_angle=min_angle)
+    return stats
+
+
+def assert_exemptions(mesh, V, S, *, min_angle=None, max_aspect=None):
+    """The exemption contract (lepp/tri/criteria.py), judged by the independent checker:
+    every triangle not exempt meets the shape criteria; every exempt one is bad, listed
+    once under one cause, and its badness is at a small input angle of the PSLG (V, S);
+    the report's counts, lists and min_angle_non_exempt agree with the checker."""
+    from lepp.tri.check import check_shape
+
+    rep = mesh.report
+    ex = rep["exempt_triangles"]
+    assert set(ex) == {"input_angle", "apex_shell"}
+    assert rep["exempt"] == {k: len(v) for k, v in ex.items()}
+    assert sorted(rep["small_input_angle_triangles"]) == sorted(sum(ex.values(), []))
+    st = check_shape(mesh.points, mesh.triangles, V, S, ex, min_angle=min_angle,
+                     max_aspect=max_aspect)
+    if len(mesh.triangles) > sum(rep["exempt"].values()):
+        assert rep["min_angle_non_exempt"] == pytest.approx(st["min_angle_non_exempt"],
+                                                            abs=1e-9)
+    return st
 
 
 def assert_segments_on_input(mesh, V, S):
@@ -320,6 +343,9 @@ def run_regression_case(case, combo=None):
     if exp.get("min_angle") is not None:
         check_min_angle(mesh.points, mesh.triangles, exp["min_angle"],
                         angle_exempt=rep.get("small_input_angle_triangles", []))
+        V, S, _ = effective_pslg({k: case[k] for k in ("vertices", "segments", "holes")
+                                  if case.get(k) is not None})
+        assert_exemptions(mesh, V, S, min_angle=exp["min_angle"])
     return mesh
 
 
@@ -328,6 +354,6 @@ def pslg_of(example):
     return {k: example[k] for k in ("vertices", "segments", "holes", "area") if k in example}
 
 
-__all__ = ["assert_valid", "assert_valid_loose", "assert_segments_on_input",
+__all__ = ["assert_valid", "assert_exemptions", "assert_valid_loose", "assert_segments_on_input",
            "allowed_missing", "rounding_tol", "effective_pslg", "split_holes", "mesh_edges", "edge_set",
            "check_trimesh_arrays", "pslg_of", "polygon_area"]

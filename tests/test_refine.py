@@ -63,17 +63,21 @@ def corner_angles(mesh):
 
 
 def check_exempt_are_small_input_angles(mesh, e, n_input):
-    """Every exempt triangle is bad, and each of its corners below the bound is at an
-    input vertex (the apex of a small input angle)."""
-    ex = mesh.report["small_input_angle_triangles"]
-    assert len(set(ex)) == len(ex)
-    if not ex:
-        return
-    ang = corner_angles(mesh)[ex]
-    assert np.all(ang.min(axis=1) < e)
-    small = ang < e - 1e-9
-    verts = mesh.triangles[ex][small]
-    assert np.all(verts < n_input), "an exempt small angle is not at an input vertex"
+    """Every exempt triangle is bad, and its badness is at a small input angle: each of
+    its corners below the bound at an input vertex (cause input_angle), or its shortest
+    edge across the apex of one (cause apex_shell)."""
+    ex = mesh.report["exempt_triangles"]
+    ia = ex["input_angle"]
+    assert len(set(ia)) == len(ia)
+    if ia:
+        ang = corner_angles(mesh)[ia]
+        assert np.all(ang.min(axis=1) < e)
+        small = ang < e - 1e-9
+        verts = mesh.triangles[ia][small]
+        assert np.all(verts < n_input), "an exempt small angle is not at an input vertex"
+    if ex["apex_shell"]:
+        ang = corner_angles(mesh)[ex["apex_shell"]]
+        assert np.all(ang.min(axis=1) < e)
 
 
 # ---------------------------------------------------------------------------

@@ -14,14 +14,14 @@ from .errors import InputError
 from .tri.mesh import SUPER, grow
 from .tri import refine as K
 from .tri.constrain import legalize_all
+from .tri.criteria import EXEMPT_CAUSES, SHELL_ANGLE
 
 _VARIANTS = {"ordered": 0, "non-ordered": 1, "all-triangles": 2}
 _POINTS = {"midpoint": 0, "centroid": 1}
-_CRITERIA = {"angle": K.ANGLE, "aspect": K.ASPECT}
+_CRITERIA = ("angle", "aspect")
 MAX_ANGLE = 34.0           # above this the algorithms are not expected to terminate
 PER_TARGET = 200           # insertions spent on one target before it is given up
 SAFETY_VERTICES = 50_000_000
-SHELL_ANGLE = 60.0         # apexes below this get concentric-shell splits
 STALL_ROUNDS = 8           # all-triangles: rounds without a new fewest-bad count
 STALL_WINDOW = 20_000      # queue variants: insertions without a new least work-to-do
                            # (or the mesh size then, if larger) before the safeguard
@@ -215,6 +215,38 @@ def _presize(st, run, max_v, max_t):
         run.grow_queue(more_t // 8)
 
 
+def shape_bounds(min_angle, criterion, max_aspect):
+    """(sin^2 of the angle bound or -1, the aspect bound or inf, the exemption threshold
+    theta in radians or 0, the angle e of the trace bins in degrees or 0).
+
+    ``min_angle=e`` asks for the angle criterion, or with ``criterion="aspect"`` for the
+    aspect bound 2 cot(e) (the aspect ratio of the (e, e, 180 - 2e) triangle, the worst
+    among triangles whose smallest angle is e: the paper's figure 6); ``max_aspect=R``
+    adds the aspect bound R to whatever ``min_angle`` asks.  A triangle is bad when it
+    fails any of them.  theta is the corner threshold of tri/criteria.py: e under the
+    angle criterion, asin(1/R) under the aspect one, the larger with both."""
+    s2b, aspb, theta, e_deg = -1.0, math.inf, 0.0, 0.0
+    if min_angle is not None:
+        e_deg = float(min_angle)
+        if criterion == "aspect":
+            if max_aspect is not None:
+                raise InputError("criterion='aspect' with min_angle means the aspect bound "
+                                 "2 cot(min_angle); max_aspect gives a second aspect bound: "
+                                 "pass one of min_angle and max_aspect, or criterion='angle' "
+                                 "to ask for both an angle and an aspect bound")
+            aspb = 2.0 / math.tan(math.radians(e_deg))
+        else:
+            s2b = math.sin(math.radians(e_deg)) ** 2
+            theta = math.radians(e_deg)
+    if max_aspect is not None:
+        aspb = float(max_aspect)
+    if aspb < math.inf:
+        theta = max(theta, math.asin(1.0 / aspb))
+        if e_deg == 0.0:
+            e_deg = math.degrees(math.asin(1.0 / aspb))
+    return s2b, aspb, theta, e_deg
+
+
 def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=None,
                  max_triangles=None, variant="ordered", point="midpoint", criterion="angle",
                  max_aspect=None, trace=False, progress=False, callback=None):
@@ -223,33 +255,14 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
 
     check_options(min_angle, max_area, variant, point, criterion, max_vertices,
                   max_triangles, max_aspect, size)
-    e_deg = float(min_angle) if min_angle is not None else 0.0
-    if max_aspect is not None:
-        criterion = "aspect"
-    crit = _CRITERIA[criterion]
-    if crit == K.ANGLE:
-        bound = math.sin(math.radians(e_deg)) ** 2 if e_deg > 0 else -1.0
-    else:
-        # aspect ratio = longest edge / smallest height.  Among triangles whose smallest
-        # angle is e, the worst ratio is 2 cot(e) (the (e, e, 180-2e) triangle), so that
-        # is the bound that `min_angle=e` means under this criterion.
-        if max_aspect is not None:
-            bound = float(max_aspect)
-        elif e_deg > 0:
-            bound = 2.0 / math.tan(math.radians(e_deg))
-        else:
-            bound = np.inf
-        if e_deg == 0.0 and np.isfinite(bound):
-            # the smallest angle such a bound still allows: e with 2 cot(e) = bound
-            e_deg = math.degrees(math.atan(2.0 / bound))
-    e_rad = math.radians(e_deg)
+    s2b, aspb, ex_rad, e_deg = shape_bounds(min_angle, criterion, max_aspect)
     var = _VARIANTS[variant]
     centroid = _POINTS[point] == 1
     tracing = bool(trace)
     run = _Run(st, tracing)
     _region_areas(st, run, max_area)
     K.find_apexes(st.P, st.V, st.TW, st.C, st.ALIVE, st.n_tri, math.radians(SHELL_ANGLE),
-                  run.APEX)
+                  ex_rad, run.APEX)
     max_v = SAFETY_VERTICES + SUPER if max_vertices is None else int(max_vertices) + SUPER
     max_t = np.iinfo(np.int64).max if max_triangles is None else int(max_triangles)
     reason = None
@@ -275,16 +288,16 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
     try:
         while True:
             if var in (0, 1):
-                reason = _run_queue(st, run, var, centroid, crit, bound, e_rad, e_deg, max_v,
+                reason = _run_queue(st, run, var, centroid, s2b, aspb, ex_rad, e_deg, max_v,
                                     max_t, chunk, report_progress)
                 if reason is not None and reason.startswith("stalled") and not centroid:
                     # safeguard: the midpoint rule fell into a self-similar cascade (a
                     # known behaviour near 30 degrees); finish with the centroid rule
                     fallback = f"{variant}+centroid after the midpoint rule stalled"
-                    reason = _run_queue(st, run, var, True, crit, bound, e_rad, e_deg,
+                    reason = _run_queue(st, run, var, True, s2b, aspb, ex_rad, e_deg,
                                         max_v, max_t, chunk, report_progress)
             else:
-                reason = _run_rounds(st, run, centroid, crit, bound, e_rad, e_deg, max_v,
+                reason = _run_rounds(st, run, centroid, s2b, aspb, ex_rad, e_deg, max_v,
                                      max_t, rows_all, report_progress)
                 if reason is not None and reason.startswith("stalled"):
                     # safeguard: the rounds stopped improving (the midpoint rule near 30
@@ -292,7 +305,7 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
                     fallback = "ordered+centroid after all-triangles rounds stalled"
                     if tracing:
                         run.CT[8] = 0
-                    reason = _run_queue(st, run, 0, True, crit, bound, e_rad, e_deg,
+                    reason = _run_queue(st, run, 0, True, s2b, aspb, ex_rad, e_deg,
                                         max_v, max_t, chunk, report_progress)
                     if tracing:
                         rows_all.extend(map(tuple, run.TR[: int(run.CT[8])]))
@@ -317,9 +330,9 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
     n_tri = st.n_tri
     out = np.empty(n_tri, np.int32)
     exo = np.empty(n_tri, np.int32)
+    cause = np.empty(n_tri, np.int8)
     nbad, nex = K.scan_bad(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX, run.VSEG, run.SEGEND, run.AMAX, n_tri,
-                           crit, bound if e_deg > 0 or crit == K.ASPECT else -1.0, e_rad,
-                           out, exo)
+                           s2b, aspb, ex_rad, out, exo, cause)
     amin, h0, h1, h2 = K.quality_summary(st.P, st.V, st.ALIVE, n_tri, e_deg)
     # output id of each slot (slots of dead triangles are dropped); needed only for lists
     alive_ids = (np.cumsum(st.ALIVE[:n_tri], dtype=np.int64) - 1) if (nbad or nex) else None
@@ -332,10 +345,14 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
                                    n_tri, e_deg)[0]
     rep = {
         "min_angle": float(amin),
-        "min_angle_outside_small_input_angles": float(ang_ok),
+        "min_angle_non_exempt": float(ang_ok),
         "inserted": int(run.CT[4]),
         "still_bad": int(nbad),
         "small_input_angle_triangles": [int(alive_ids[t]) for t in exo[:nex]] if nex else [],
+        "exempt": {name: int(np.sum(cause[:nex] == code))
+                   for code, name in EXEMPT_CAUSES.items()},
+        "exempt_triangles": {name: [int(alive_ids[t]) for t in exo[:nex][cause[:nex] == code]]
+                             if nex else [] for code, name in EXEMPT_CAUSES.items()},
         "targets_given_up": int(run.CT[6]),
         "final_flips": int(final_flips),
         "seconds": time.perf_counter() - t_start,
@@ -377,16 +394,16 @@ def _start_trace(st, run, e_deg):
     run.hist0 = np.array([h0, h1, h2, 0])
 
 
-def _run_queue(st, run, var, centroid, crit, bound, e_rad, e_deg, max_v, max_t, chunk,
+def _run_queue(st, run, var, centroid, s2b, aspb, ex_rad, e_deg, max_v, max_t, chunk,
                report_progress):
     ordered = var == 0
     n_tri = int(run.CT[0])
     K.fill_queue(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX, run.VSEG, run.SEGEND, run.AMAX, run.HK, run.HT,
-                 run.HS, run.AT, run.AS, run.CT, ordered, n_tri, crit, bound, e_rad)
+                 run.HS, run.AT, run.AS, run.CT, ordered, n_tri, s2b, aspb, ex_rad)
     while run.CT[7]:
         run.grow_queue(max(len(run.HK), len(run.AT)) + 1)
         K.fill_queue(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX, run.VSEG, run.SEGEND, run.AMAX, run.HK, run.HT,
-                     run.HS, run.AT, run.AS, run.CT, ordered, n_tri, crit, bound, e_rad)
+                     run.HS, run.AT, run.AS, run.CT, ordered, n_tri, s2b, aspb, ex_rad)
     if run.tracing:
         if not hasattr(run, "v0"):
             _start_trace(st, run, e_deg)
@@ -396,12 +413,12 @@ def _run_queue(st, run, var, centroid, crit, bound, e_rad, e_deg, max_v, max_t, 
     while True:
         code = K.refine_kernel(st.P, st.V, st.TW, st.C, st.VE, st.ALIVE, run.APEX, run.VSEG, run.SEGEND, run.AMAX,
                                run.HK, run.HT, run.HS, run.AT, run.AS, run.CT, var, centroid,
-                               crit, bound,
-                               e_rad, max_v, max_t, PER_TARGET,
+                               s2b, aspb,
+                               ex_rad, max_v, max_t, PER_TARGET,
                                chunk if chunk < 20000 else max(chunk, int(run.CT[5])),
                                run.stack, run.starbuf,
                                run.BIN, run.hist, run.TK, run.TT, run.TS, run.TR,
-                               run.tracing, run.min_len2)
+                               run.tracing, run.min_len2, e_deg)
         if code == K.DONE:
             return None
         if code == K.BUDGET:
@@ -411,8 +428,8 @@ def _run_queue(st, run, var, centroid, crit, bound, e_rad, e_deg, max_v, max_t, 
             n_tri = int(run.CT[0])
             ins = int(run.CT[4])
             work = K.progress_measure(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX,
-                                      run.VSEG, run.SEGEND, run.AMAX, int(run.CT[0]), crit,
-                                      bound, e_rad)
+                                      run.VSEG, run.SEGEND, run.AMAX, int(run.CT[0]), s2b,
+                                      aspb, ex_rad)
             if best is None or _better(work, best[0]):
                 best = (_best_of(work, best[0] if best else None), ins, int(run.CT[5]))
             elif ins - best[1] > max(STALL_WINDOW, best[2]):
@@ -427,7 +444,7 @@ def _run_queue(st, run, var, centroid, crit, bound, e_rad, e_deg, max_v, max_t, 
             n_tri = int(run.CT[0])
             run.grow_queue(max(len(run.HK), len(run.AT)))
             K.fill_queue(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX, run.VSEG, run.SEGEND, run.AMAX, run.HK,
-                         run.HT, run.HS, run.AT, run.AS, run.CT, ordered, n_tri, crit, bound, e_rad)
+                         run.HT, run.HS, run.AT, run.AS, run.CT, ordered, n_tri, s2b, aspb, ex_rad)
             if run.tracing:
                 run.grow_trace()
                 K.init_trace(st.P, st.V, st.ALIVE, n_tri, e_deg, run.BIN, run.hist, run.TK,
@@ -446,7 +463,7 @@ def _best_of(work, best):
     return tuple(work) if best is None else tuple(min(w, b) for w, b in zip(work, best))
 
 
-def _run_rounds(st, run, centroid, crit, bound, e_rad, e_deg, max_v, max_t, rows,
+def _run_rounds(st, run, centroid, s2b, aspb, ex_rad, e_deg, max_v, max_t, rows,
                 report_progress):
     """All-triangles variant: rounds until no bad triangle is left (or a bound)."""
     if run.tracing and not hasattr(run, "v0"):
@@ -457,8 +474,9 @@ def _run_rounds(st, run, centroid, crit, bound, e_rad, e_deg, max_v, max_t, rows
         n_tri = int(run.CT[0])
         out = np.empty(n_tri, np.int32)
         exo = np.empty(n_tri, np.int32)
+        cause = np.empty(n_tri, np.int8)
         nbad, _ = K.scan_bad(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX, run.VSEG, run.SEGEND, run.AMAX, n_tri,
-                             crit, bound, e_rad, out, exo)
+                             s2b, aspb, ex_rad, out, exo, cause)
         if nbad == 0:
             return None
         if run.CT[1] >= max_v or run.CT[5] + 2 > max_t:
@@ -467,7 +485,7 @@ def _run_rounds(st, run, centroid, crit, bound, e_rad, e_deg, max_v, max_t, rows
         bufs = (np.empty(nbad, np.int64), np.empty(nbad), np.empty(nbad),
                 np.empty(nbad, np.int32), np.empty(nbad, np.int32), np.empty(nbad, np.int32))
         work = K.progress_measure(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX, run.VSEG, run.SEGEND, run.AMAX,
-                                  n_tri, crit, bound, e_rad)
+                                  n_tri, s2b, aspb, ex_rad)
         if best is None or _better(work, best[0]):
             best = (_best_of(work, best[0] if best else None), rounds)
         elif rounds - best[1] > STALL_ROUNDS:

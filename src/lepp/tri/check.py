@@ -964,6 +964,177 @@ def check_min_angle(points, triangles, min_angle, *, angle_exempt=None, atol=1e-
     return _check_min_angle(_Mesh(points, triangles), min_angle, angle_exempt, atol)
 
 
+def _aspect(mesh):
+    """Longest edge / smallest height of every triangle: longest^2 / (2 area)."""
+    P, T = mesh.P, mesh.T
+    A, B, C = P[T[:, 0]], P[T[:, 1]], P[T[:, 2]]
+    l2 = np.stack([((B - A) ** 2).sum(1), ((C - B) ** 2).sum(1), ((A - C) ** 2).sum(1)], 1)
+    d1, d2 = B - A, C - A
+    area2 = np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
+    return l2.max(axis=1) / area2
+
+
+def _wedge_at(P, v, corner_dir, input_vertices, input_segments, boundary_dirs, tol):
+    """Angle (radians) of the wedge at point P[v] that contains direction corner_dir,
+    between consecutive directions of the input segments through P[v] (as an end or in
+    their interior) and of the mesh boundary edges at v; 2 pi when there are none."""
+    x = P[v]
+    dirs = list(boundary_dirs)
+    if len(input_segments):
+        a = input_vertices[input_segments[:, 0]]
+        b = input_vertices[input_segments[:, 1]]
+        d = b - a
+        L2 = (d ** 2).sum(1)
+        tpar = ((x - a) * d).sum(1) / np.where(L2 > 0, L2, 1.0)
+        cross = (x[0] - a[:, 0]) * d[:, 1] - (x[1] - a[:, 1]) * d[:, 0]
+        scale = np.maximum(np.sqrt(L2), 1e-300)
+        on = (np.abs(cross) / scale <= tol * scale) & (tpar >= -tol) & (tpar <= 1 + tol) & \
+            (L2 > 0)
+        for i in np.flatnonzero(on):
+            if tpar[i] > tol:
+                dirs.append(-d[i])
+            if tpar[i] < 1 - tol:
+                dirs.append(d[i])
+    if not dirs:
+        return 2 * np.pi
+    ang = np.sort(np.mod(np.arctan2([q[1] for q in dirs], [q[0] for q in dirs]), 2 * np.pi))
+    c = np.mod(np.arctan2(corner_dir[1], corner_dir[0]), 2 * np.pi)
+    k = np.searchsorted(ang, c)
+    lo = ang[k - 1] if k > 0 else ang[-1] - 2 * np.pi
+    hi = ang[k] if k < len(ang) else ang[0] + 2 * np.pi
+    return float(hi - lo) if len(ang) > 1 else 2 * np.pi
+
+
+def _segments_through(x, input_vertices, input_segments, tol):
+    """Indices of the input segments whose relative interior passes through x."""
+    if not len(input_segments):
+        return np.zeros(0, np.int64)
+    a = input_vertices[input_segments[:, 0]]
+    b = input_vertices[input_segments[:, 1]]
+    d = b - a
+    L2 = (d ** 2).sum(1)
+    tpar = ((x - a) * d).sum(1) / np.where(L2 > 0, L2, 1.0)
+    cross = (x[0] - a[:, 0]) * d[:, 1] - (x[1] - a[:, 1]) * d[:, 0]
+    return np.flatnonzero((np.abs(cross) <= tol * L2) & (tpar > tol) & (tpar < 1 - tol))
+
+
+def check_shape(points, triangles, input_vertices, input_segments, exempt, *,
+                min_angle=None, max_aspect=None, tol=1e-9):
+    """The shape criteria and their exemptions (lepp's definition, derived here on its own
+    from the output and the input PSLG, in numpy).
+
+    ``exempt``: dict cause -> triangle indices, causes ``"input_angle"`` and
+    ``"apex_shell"``.  theta = max(min_angle, asin(1 / max_aspect)) is the smallest corner
+    angle a good triangle can have.  Checks:
+
+    - every triangle not exempt has all its angles >= min_angle and its aspect ratio
+      (longest edge / smallest height) <= max_aspect, within the relative ``tol``;
+    - every exempt triangle fails one of them (an exempt triangle is a bad one);
+    - ``input_angle``: every corner of the triangle below theta is at a point where the
+      input segments through it and the mesh boundary leave a wedge, containing that
+      corner, narrower than theta (a small input angle);
+    - ``apex_shell``: the triangle's shortest edge joins points on the interiors of two
+      different input segments that share an end vertex and make an angle below 60
+      degrees there.
+
+    Returns {"n_exempt": {cause: count}, "min_angle_non_exempt", "max_aspect_non_exempt"}.
+    """
+    mesh = _Mesh(points, triangles)
+    mesh.validate()
+    V = np.asarray(input_vertices, np.float64).reshape(-1, 2)
+    S = np.asarray(input_segments if input_segments is not None else np.zeros((0, 2)),
+                   np.int64).reshape(-1, 2)
+    causes = {k: np.asarray(v, np.int64).reshape(-1) for k, v in (exempt or {}).items()}
+    unknown = set(causes) - {"input_angle", "apex_shell"}
+    if unknown:
+        raise ValueError(f"unknown exemption causes {sorted(unknown)}")
+    ex = np.zeros(mesh.t, bool)
+    for ids in causes.values():
+        if np.any(ex[ids]):
+            _fail("exempt", "triangles listed twice", ids[ex[ids]], lambda i: f"{_tri(mesh.T, i)}")
+        ex[ids] = True
+    theta = 0.0
+    smallest = np.degrees(mesh.angles.min(axis=1)) if mesh.t else np.zeros(0)
+    asp = _aspect(mesh) if mesh.t else np.zeros(0)
+    bad = np.zeros(mesh.t, bool)
+    if min_angle is not None:
+        theta = np.radians(min_angle)
+        bad |= smallest < min_angle * (1 - tol)
+    if max_aspect is not None:
+        theta = max(theta, float(np.arcsin(1.0 / max_aspect)))
+        bad |= asp > max_aspect * (1 + tol)
+    T = mesh.T
+    nb = np.flatnonzero(bad & ~ex)
+    if nb.size:
+        _fail("shape", "triangles that fail a shape criterion and are not exempt", nb,
+              lambda i: f"{_tri(T, i)}: smallest angle {smallest[i]:.9g} deg, aspect {asp[i]:.6g}")
+    # an exempt triangle is a bad one (at the strict bound)
+    strict = np.zeros(mesh.t, bool)
+    if min_angle is not None:
+        strict |= smallest < min_angle * (1 + tol)
+    if max_aspect is not None:
+        strict |= asp > max_aspect * (1 - tol)
+    good_ex = np.flatnonzero(ex & ~strict)
+    if good_ex.size:
+        _fail("exempt", "exempt triangles that meet the criteria", good_ex,
+              lambda i: f"{_tri(T, i)}: smallest angle {smallest[i]:.9g} deg")
+    # boundary edges of the mesh, as directions out of each vertex
+    E = _HalfEdges(mesh)
+    bdirs = {}
+    for h in E.boundary:
+        t, k = divmod(int(h), 3)
+        a, b = int(T[t, k]), int(T[t, (k + 1) % 3])
+        bdirs.setdefault(a, []).append(mesh.P[b] - mesh.P[a])
+        bdirs.setdefault(b, []).append(mesh.P[a] - mesh.P[b])
+    P = mesh.P
+    ang = mesh.angles
+    wrong = []
+    for t in causes.get("input_angle", []):
+        t = int(t)
+        small = np.flatnonzero(ang[t] < theta * (1 + tol))
+        if not small.size:
+            wrong.append((t, "no corner below theta"))
+            continue
+        for k in small:
+            v = int(T[t, k])
+            u, w = P[T[t, (k + 1) % 3]] - P[v], P[T[t, (k + 2) % 3]] - P[v]
+            bis = u / np.hypot(*u) + w / np.hypot(*w)
+            wa = _wedge_at(P, v, bis, V, S, bdirs.get(v, []), tol)
+            if not wa < theta * (1 + tol):
+                wrong.append((t, f"corner at vertex {v} ({np.degrees(ang[t, k]):.6g} deg) in a "
+                                 f"wedge of {np.degrees(wa):.6g} deg"))
+                break
+    for t in causes.get("apex_shell", []):
+        t = int(t)
+        L = [((P[T[t, (k + 1) % 3]] - P[T[t, k]]) ** 2).sum() for k in range(3)]
+        k = int(np.argmin(L))
+        u, w = int(T[t, k]), int(T[t, (k + 1) % 3])
+        su = _segments_through(P[u], V, S, tol)
+        sw = _segments_through(P[w], V, S, tol)
+        ok = False
+        for i in su:
+            for j in sw:
+                if i == j:
+                    continue
+                shared = set(S[i].tolist()) & set(S[j].tolist())
+                for a in shared:
+                    da = V[S[i][S[i] != a][0]] - V[a]
+                    db = V[S[j][S[j] != a][0]] - V[a]
+                    cosang = (da @ db) / np.sqrt((da @ da) * (db @ db))
+                    if np.arccos(np.clip(cosang, -1, 1)) < np.radians(60.0) * (1 + tol):
+                        ok = True
+        if not ok:
+            wrong.append((t, f"shortest edge {u}-{w} does not join two segments at a small "
+                             f"input angle"))
+    if wrong:
+        _fail("exempt", "exempt triangles not at a small input angle", [t for t, _ in wrong],
+              lambda i: next(f"{_tri(T, t)}: {why}" for t, why in wrong if t == i))
+    rest = ~ex
+    return {"n_exempt": {k: int(len(v)) for k, v in causes.items()},
+            "min_angle_non_exempt": float(smallest[rest].min()) if rest.any() else float("nan"),
+            "max_aspect_non_exempt": float(asp[rest].max()) if rest.any() else float("nan")}
+
+
 # ---------------------------------------------------------------------------
 # 8. holes
 # ---------------------------------------------------------------------------

@@ -125,7 +125,7 @@ def split_position(P, APEX, a, b):
     ay = P[a, 1]
     bx = P[b, 0]
     by = P[b, 1]
-    if APEX[a] == APEX[b]:
+    if (APEX[a] != 0) == (APEX[b] != 0):
         return 0.5 * (ax + bx), 0.5 * (ay + by)
     if APEX[b] != 0:
         ax, ay, bx, by = bx, by, ax, ay

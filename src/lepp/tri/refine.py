@@ -23,149 +23,12 @@ from .mesh import nxt, prv, find_edge, star_of
 from .topology import split_edge, split_triangle
 from .delaunay import legalize_around, legalize_star
 from .lepp import choose_point
+from .criteria import tri_quality, wedge_angle, badness, EXEMPT_NONE
 
 DONE = 0
 NEED_ROOM = 1
 BUDGET = 2
 PAUSE = 3
-
-ANGLE = 0
-ASPECT = 1
-
-
-@njit(refcount=False)
-def tri_quality(P, V, t):
-    """(sin^2 of the smallest angle, longest^2, twice the area, index of the min corner).
-
-    sin(A) = 2 area / (b c) at the corner A opposite the shortest edge, b and c the two
-    edges beside it: no trigonometry.
-    """
-    e = 3 * t
-    a = V[e]
-    b = V[e + 1]
-    c = V[e + 2]
-    l0 = (P[b, 0] - P[a, 0]) ** 2 + (P[b, 1] - P[a, 1]) ** 2  # a-b, opposite c
-    l1 = (P[c, 0] - P[b, 0]) ** 2 + (P[c, 1] - P[b, 1]) ** 2  # b-c, opposite a
-    l2 = (P[a, 0] - P[c, 0]) ** 2 + (P[a, 1] - P[c, 1]) ** 2  # c-a, opposite b
-    area2 = (P[b, 0] - P[a, 0]) * (P[c, 1] - P[a, 1]) - (P[b, 1] - P[a, 1]) * (P[c, 0] - P[a, 0])
-    if l0 <= l1 and l0 <= l2:
-        s2 = area2 * area2 / (l1 * l2)
-        corner = 2
-    elif l1 <= l2:
-        s2 = area2 * area2 / (l0 * l2)
-        corner = 0
-    else:
-        s2 = area2 * area2 / (l0 * l1)
-        corner = 1
-    lmax = max(l0, max(l1, l2))
-    return s2, lmax, area2, corner
-
-
-@njit(refcount=False)
-def wedge_angle(P, V, TW, C, t, k):
-    """Angle (radians) of the domain wedge at corner k of t between constrained edges."""
-    v = V[3 * t + k]
-    start = 3 * t + k
-    # counter-clockwise side
-    e = start
-    while True:
-        g = prv(e)  # edge y -> v
-        if C[g] != 0 or TW[g] < 0:
-            y = V[g]
-            break
-        e = TW[g]
-        if e == start:
-            return 2.0 * math.pi  # no constrained edge at v
-    e = start
-    while True:
-        if C[e] != 0 or TW[e] < 0:
-            x = V[nxt(e)]
-            break
-        e = nxt(TW[e])
-        if e == start:
-            return 2.0 * math.pi
-    ux = P[x, 0] - P[v, 0]
-    uy = P[x, 1] - P[v, 1]
-    wx = P[y, 0] - P[v, 0]
-    wy = P[y, 1] - P[v, 1]
-    ang = math.atan2(ux * wy - uy * wx, ux * wx + uy * wy)
-    if ang <= 0.0:
-        ang += 2.0 * math.pi
-    return ang
-
-
-@njit(refcount=False)
-def _shortest_edge_across_apex(P, V, APEX, VSEG, SEGEND, t):
-    """The shortest edge of t joins points of two input segments that meet at the apex
-    of a small input angle.  Splitting such a triangle only rebuilds it closer to the
-    apex (Shewchuk's rule for Ruppert refinement near small angles): it is exempt."""
-    e = 3 * t
-    best = 0
-    bl = np.inf
-    for k in range(3):
-        u = V[e + k]
-        w = V[e + (k + 1) % 3]
-        d = (P[w, 0] - P[u, 0]) ** 2 + (P[w, 1] - P[u, 1]) ** 2
-        if d < bl:
-            bl = d
-            best = k
-    u = V[e + best]
-    w = V[e + (best + 1) % 3]
-    su = VSEG[u]
-    sw = VSEG[w]
-    if su <= 0 or sw <= 0 or su == sw:
-        return False
-    for i in range(2):
-        a = SEGEND[su, i]
-        if APEX[a] != 0 and (a == SEGEND[sw, 0] or a == SEGEND[sw, 1]):
-            return True
-    return False
-
-
-@njit(refcount=False)
-def badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, crit, bound, e_rad):
-    """(bad, key, exempt) of triangle t.  key: smaller is worse (ordered variant)."""
-    s2, lmax, area2, corner = tri_quality(P, V, t)
-    if crit == ANGLE:
-        qbad = s2 < bound
-        key = s2
-    else:
-        # aspect ratio = longest edge / smallest height = lmax / (area2 / sqrt(lmax))
-        asp = lmax / area2
-        qbad = asp > bound
-        key = 1.0 / asp
-    exempt = False
-    if qbad and e_rad > 0.0:
-        # exempt only when there is a small corner and every small corner sits in a
-        # small input angle
-        exempt = True
-        nsmall = 0
-        sb = math.sin(e_rad) ** 2
-        for k in range(3):
-            o = V[3 * t + k]
-            u = V[3 * t + (k + 1) % 3]
-            w = V[3 * t + (k + 2) % 3]
-            ux = P[u, 0] - P[o, 0]
-            uy = P[u, 1] - P[o, 1]
-            wx = P[w, 0] - P[o, 0]
-            wy = P[w, 1] - P[o, 1]
-            dot = ux * wx + uy * wy
-            cr = ux * wy - uy * wx
-            if dot > 0.0 and cr * cr < sb * (ux * ux + uy * uy) * (wx * wx + wy * wy):
-                nsmall += 1
-                if APEX[o] == 0 or wedge_angle(P, V, TW, C, t, k) >= e_rad:
-                    exempt = False
-                    break
-        if nsmall == 0:
-            exempt = False
-        if not exempt and _shortest_edge_across_apex(P, V, APEX, VSEG, SEGEND, t):
-            exempt = True
-        if exempt:
-            qbad = False
-    abad = 0.5 * area2 > AMAX[t]
-    if abad and not qbad:
-        key = 2.0 + 1.0 / (0.5 * area2)  # after every quality target, largest first
-    return qbad or abad, key, exempt
 
 
 @njit(refcount=False)
@@ -225,12 +88,12 @@ def signature(V, t):
 
 
 @njit(refcount=False)
-def enqueue(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, t, crit, bound, e_rad):
+def enqueue(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, t, s2b, aspb, ex_rad):
     """Queue triangle t if it is bad.  Shape-bad triangles go to the primary queue (a heap
     keyed by quality for the ordered variant, a FIFO ring otherwise); triangles bad only
     by their area go to a stack of their own, served when the primary one is empty
     (their order carries no quality meaning, and a heap of a million of them is slow)."""
-    bad, key, ex = badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, crit, bound, e_rad)
+    bad, key, ex = badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, s2b, aspb, ex_rad)
     if not bad:
         return
     if key >= 2.0:
@@ -360,8 +223,8 @@ def angle_bin(P, V, t, e_deg):
 
 
 @njit(refcount=False)
-def _after_insert(P, V, TW, C, VE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, crit, bound,
-                  e_rad, p, starbuf, BIN, hist, e_deg, TK, TT, TS, tracing):
+def _after_insert(P, V, TW, C, VE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, s2b, aspb,
+                  ex_rad, p, starbuf, BIN, hist, e_deg, TK, TT, TS, tracing):
     ns = star_of(V, TW, VE, p, starbuf)
     if CT[13] != 0:
         # the insertion bent a constraint and flipped edges at p: the triangles across
@@ -378,8 +241,8 @@ def _after_insert(P, V, TW, C, VE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS,
                         ns += 1
     for i in range(ns):
         t = starbuf[i]
-        enqueue(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, t, crit, bound,
-                e_rad)
+        enqueue(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, t, s2b, aspb,
+                ex_rad)
         if tracing:
             ang, nb = angle_bin(P, V, t, e_deg)
             b = BIN[t]
@@ -416,14 +279,13 @@ def _too_short(P, V, e, min_len2):
 @njit(refcount=False)
 def refine_kernel(P, V, TW, C, VE, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, variant,
                   centroid,
-                  crit, bound, e_rad, max_v, max_t, per_target, chunk, stack, starbuf,
-                  BIN, hist, TK, TT, TS, TR, tracing, min_len2):
+                  s2b, aspb, ex_rad, max_v, max_t, per_target, chunk, stack, starbuf,
+                  BIN, hist, TK, TT, TS, TR, tracing, min_len2, e_deg):
     """Run the ordered (variant 0) or non-ordered (variant 1) algorithm until done.
 
     Returns DONE, NEED_ROOM (grow arrays, then call again), BUDGET or PAUSE.
     """
     ordered = variant == 0
-    e_deg = math.degrees(e_rad)
     cap_t = ALIVE.shape[0]
     cap_v = P.shape[0]
     while CT[3] > 0 or CT[11] > 0:
@@ -454,7 +316,7 @@ def refine_kernel(P, V, TW, C, VE, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, 
             CT[3] -= 1
         if ALIVE[t] == 0 or signature(V, t) != sig:
             continue
-        bad, key2, ex = badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, crit, bound, e_rad)
+        bad, key2, ex = badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, s2b, aspb, ex_rad)
         if not bad:
             continue
         # Backward-LE-Delaunay-Improvement(t)
@@ -487,7 +349,7 @@ def refine_kernel(P, V, TW, C, VE, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, 
                 break
             p = insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, mode, e, px, py, stack)
             _after_insert(P, V, TW, C, VE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered,
-                          crit, bound, e_rad, p, starbuf, BIN, hist, e_deg, TK, TT, TS,
+                          s2b, aspb, ex_rad, p, starbuf, BIN, hist, e_deg, TK, TT, TS,
                           tracing)
             if tracing:
                 r = CT[8]
@@ -510,19 +372,22 @@ def refine_kernel(P, V, TW, C, VE, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, 
 
 
 @njit(refcount=False)
-def scan_bad(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, n_tri, crit, bound, e_rad, out, exempt_out):
-    """Slots of the bad triangles (into `out`) and the exempt ones (into exempt_out)."""
+def scan_bad(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, n_tri, s2b, aspb, ex_rad, out,
+             exempt_out, cause_out):
+    """Slots of the bad triangles (into `out`) and of the exempt ones (into exempt_out,
+    their cause, a criteria.EXEMPT_* code, into cause_out); returns both counts."""
     n = 0
     m = 0
     for t in range(n_tri):
         if ALIVE[t] == 0:
             continue
-        bad, key, ex = badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, crit, bound, e_rad)
+        bad, key, ex = badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, s2b, aspb, ex_rad)
         if bad:
             out[n] = t
             n += 1
-        if ex:
+        if ex != EXEMPT_NONE:
             exempt_out[m] = t
+            cause_out[m] = ex
             m += 1
     return n, m
 
@@ -561,8 +426,8 @@ def all_triangles_round(P, V, TW, C, VE, ALIVE, APEX, VSEG, SEGEND, AMAX, CT, ba
 
 
 @njit(refcount=False)
-def fill_queue(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, n_tri, crit,
-               bound, e_rad):
+def fill_queue(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, n_tri, s2b,
+               aspb, ex_rad):
     """(Re)build the queues of bad triangles from scratch."""
     CT[2] = 0
     CT[3] = 0
@@ -571,8 +436,8 @@ def fill_queue(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS,
     CT[11] = 0
     for t in range(n_tri):
         if ALIVE[t] != 0:
-            enqueue(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, t, crit, bound,
-                e_rad)
+            enqueue(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, t, s2b, aspb,
+                ex_rad)
 
 
 @njit(refcount=False)
@@ -621,8 +486,10 @@ def quality_summary(P, V, ALIVE, n_tri, e_deg):
 
 
 @njit
-def find_apexes(P, V, TW, C, ALIVE, n_tri, shell_rad, APEX):
-    """Flag vertices where two constrained edges meet at a domain angle below shell_rad."""
+def find_apexes(P, V, TW, C, ALIVE, n_tri, shell_rad, small_rad, APEX):
+    """APEX[v] = 1 where two constrained edges meet at a domain angle below shell_rad
+    (concentric-shell splits), 2 where one such wedge is below small_rad as well (a small
+    input angle: tri/criteria.py)."""
     onseg = np.zeros(APEX.shape[0], np.bool_)
     for e in range(3 * n_tri):
         if ALIVE[e // 3] != 0 and (C[e] != 0 or TW[e] < 0):
@@ -633,13 +500,16 @@ def find_apexes(P, V, TW, C, ALIVE, n_tri, shell_rad, APEX):
             continue
         for k in range(3):
             v = V[3 * t + k]
-            if onseg[v] and APEX[v] == 0:
-                if wedge_angle(P, V, TW, C, t, k) < shell_rad:
+            if onseg[v] and APEX[v] != 2:
+                w = wedge_angle(P, V, TW, C, t, k)
+                if w < small_rad:
+                    APEX[v] = 2
+                elif w < shell_rad:
                     APEX[v] = 1
 
 
 @njit(refcount=False)
-def progress_measure(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, n_tri, crit, bound, e_rad):
+def progress_measure(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, n_tri, s2b, aspb, ex_rad):
     """Work still to do, for stall detection: (shape-bad triangles, the largest area over
     its bound, the summed area over bound of the triangles above their bound).  The run
     progresses while any of the three reaches a new minimum."""
@@ -656,7 +526,7 @@ def progress_measure(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, n_tri, crit, 
             if r > worst:
                 worst = r
         else:
-            bad, key, ex = badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, crit, bound, e_rad)
+            bad, key, ex = badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, s2b, aspb, ex_rad)
             if bad:
                 nshape += 1.0
     return nshape, worst, total

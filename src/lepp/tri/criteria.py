@@ -1,0 +1,225 @@
+"""What makes a triangle bad, and which bad triangles are exempt (the one definition).
+
+Criteria (``badness``), any combination of:
+
+- **angle**: the smallest angle is below e (``s2b`` = sin^2 e; -1 when not asked);
+- **aspect**: longest edge / smallest height above R (``aspb``; inf when not asked);
+- **area**: twice the area above 2 ``AMAX[t]`` (``max_area``, regional areas, the size
+  function); inf when not asked.
+
+A triangle is bad when it fails any criterion it is given.
+
+**Exempt triangles** (cause ``small_input_angle``).  Where two constrained edges meet at a
+vertex v of the input PSLG (an input vertex or a vertex made where input segments cross)
+and the domain wedge between them, the angle ``w`` at v from one constrained edge to the
+next around v, is below the corner threshold theta, every triangle of any mesh with a
+corner at v inside that wedge has an angle at v of at most ``w`` < theta: no algorithm can
+make it good.  The threshold theta is the smallest corner angle a good triangle can have:
+
+- under the angle criterion, theta = e;
+- under the aspect criterion, theta = asin(1 / R): a triangle with an angle phi has
+  longest^2 / (2 area) >= 1 / sin(phi) (its two sides at phi are at most the longest edge),
+  with equality for the isosceles triangle with apex phi, so a corner below asin(1/R)
+  forbids the bound and any larger one allows it;
+- with both, the larger of the two.
+
+A triangle that fails the angle or aspect criterion is *exempt* from them, for one of two
+causes, both at a small input angle:
+
+``EXEMPT_INPUT_ANGLE`` (report cause ``"input_angle"``): it has at least one corner below
+    theta and every such corner is at a PSLG vertex, inside a wedge narrower than theta.
+    No mesh of the domain can make it good.
+``EXEMPT_APEX_SHELL`` (report cause ``"apex_shell"``): its shortest edge joins Steiner
+    points of two different input segments that share an end vertex and make an angle
+    below 60 degrees there (Shewchuk's rule for Delaunay refinement near small input
+    angles, which Triangle uses; below 60 degrees Ruppert-type refinement is no longer
+    guaranteed to terminate, and lepp splits segments there on concentric shells).  Such
+    a triangle lies across the wedge near its apex; splitting it only rebuilds it closer
+    to the apex, and LEPP insertion then cascades into the apex down to the resolution
+    floor.  Measured without this cause: on
+    ``tests/regressions/refine_corner_segment_12deg_e30.json`` (a 12 degree wedge,
+    min_angle 30) every variant cascaded to 5.8e-11 of the apex and stopped "stalled"
+    with 490 to 760 vertices (with it: "done", 19 to 20 vertices); with the cause limited
+    to angles below theta, a star of rays at 0, 7, 15, 40, 100, 101.5 and 250 degrees at
+    min_angle 25 (a 25 degree wedge, exactly theta) cascaded the same way (799 vertices,
+    "stalled"; with the 60 degree rule: "done", 103).  On the fractal coastlines
+    (``synthetic_coastline(8)``, ``(10)``, min_angle 30) this cause exempts 10 and 35
+    triangles and saves 11 and 60 vertices.  Another algorithm could grade the wedge
+    and fix these triangles, so lepp reports them apart: the ``input_angle`` count is
+    exactly the triangles no algorithm can fix.
+
+Exempt triangles are not targeted and are reported (per triangle and counted by cause);
+``complete`` means that no non-exempt triangle fails a criterion.  The area criterion has
+no exemption: a triangle in a small wedge can always be split into smaller ones.
+
+``APEX[v]`` (set once on the constrained Delaunay triangulation by ``refine.find_apexes``)
+is 1 at a PSLG vertex with a wedge below 60 degrees (concentric-shell splits) and 2 where a
+wedge is below theta (a small input angle).  Steiner points lie on a segment (wedge 180
+degrees) or inside the domain (no wedge), so they are never apexes.  ``VSEG[p]`` is the
+input segment (its marker ``C``) that Steiner point p lies on, ``SEGEND[k]`` the end
+vertices of the segment with marker k.
+"""
+import math
+
+from .._jit import njit
+from .mesh import nxt, prv
+
+SHELL_ANGLE = 60.0  # degrees: input angles below this get concentric shells (and apex_shell)
+EXEMPT_NONE = 0
+EXEMPT_INPUT_ANGLE = 1
+EXEMPT_APEX_SHELL = 2
+EXEMPT_CAUSES = {EXEMPT_INPUT_ANGLE: "input_angle", EXEMPT_APEX_SHELL: "apex_shell"}
+
+
+@njit(refcount=False)
+def tri_quality(P, V, t):
+    """(sin^2 of the smallest angle, longest^2, twice the area, index of the min corner).
+
+    sin(A) = 2 area / (b c) at the corner A opposite the shortest edge, b and c the two
+    edges beside it: no trigonometry.
+    """
+    e = 3 * t
+    a = V[e]
+    b = V[e + 1]
+    c = V[e + 2]
+    l0 = (P[b, 0] - P[a, 0]) ** 2 + (P[b, 1] - P[a, 1]) ** 2  # a-b, opposite c
+    l1 = (P[c, 0] - P[b, 0]) ** 2 + (P[c, 1] - P[b, 1]) ** 2  # b-c, opposite a
+    l2 = (P[a, 0] - P[c, 0]) ** 2 + (P[a, 1] - P[c, 1]) ** 2  # c-a, opposite b
+    area2 = (P[b, 0] - P[a, 0]) * (P[c, 1] - P[a, 1]) - (P[b, 1] - P[a, 1]) * (P[c, 0] - P[a, 0])
+    if l0 <= l1 and l0 <= l2:
+        s2 = area2 * area2 / (l1 * l2)
+        corner = 2
+    elif l1 <= l2:
+        s2 = area2 * area2 / (l0 * l2)
+        corner = 0
+    else:
+        s2 = area2 * area2 / (l0 * l1)
+        corner = 1
+    lmax = max(l0, max(l1, l2))
+    return s2, lmax, area2, corner
+
+
+@njit(refcount=False)
+def wedge_angle(P, V, TW, C, t, k):
+    """Angle (radians) of the domain wedge at corner k of t between constrained edges."""
+    v = V[3 * t + k]
+    start = 3 * t + k
+    # counter-clockwise side
+    e = start
+    while True:
+        g = prv(e)  # edge y -> v
+        if C[g] != 0 or TW[g] < 0:
+            y = V[g]
+            break
+        e = TW[g]
+        if e == start:
+            return 2.0 * math.pi  # no constrained edge at v
+    e = start
+    while True:
+        if C[e] != 0 or TW[e] < 0:
+            x = V[nxt(e)]
+            break
+        e = nxt(TW[e])
+        if e == start:
+            return 2.0 * math.pi
+    ux = P[x, 0] - P[v, 0]
+    uy = P[x, 1] - P[v, 1]
+    wx = P[y, 0] - P[v, 0]
+    wy = P[y, 1] - P[v, 1]
+    ang = math.atan2(ux * wy - uy * wx, ux * wx + uy * wy)
+    if ang <= 0.0:
+        ang += 2.0 * math.pi
+    return ang
+
+
+@njit(refcount=False)
+def exempt_shape(P, V, TW, C, APEX, t, ex_rad):
+    """Triangle t has a corner below ex_rad, and every such corner is at a PSLG vertex
+    inside a wedge narrower than ex_rad (the module's definition)."""
+    nsmall = 0
+    sb = math.sin(ex_rad) ** 2
+    for k in range(3):
+        o = V[3 * t + k]
+        u = V[3 * t + (k + 1) % 3]
+        w = V[3 * t + (k + 2) % 3]
+        ux = P[u, 0] - P[o, 0]
+        uy = P[u, 1] - P[o, 1]
+        wx = P[w, 0] - P[o, 0]
+        wy = P[w, 1] - P[o, 1]
+        dot = ux * wx + uy * wy
+        cr = ux * wy - uy * wx
+        if dot > 0.0 and cr * cr < sb * (ux * ux + uy * uy) * (wx * wx + wy * wy):
+            nsmall += 1
+            if APEX[o] != 2 or wedge_angle(P, V, TW, C, t, k) >= ex_rad:
+                return False
+    return nsmall > 0
+
+
+@njit(refcount=False)
+def shortest_edge_across_apex(P, V, APEX, VSEG, SEGEND, t):
+    """The shortest edge of t joins Steiner points of two different input segments that
+    share an end vertex (an apex, APEX != 0) and make an angle below SHELL_ANGLE there."""
+    e = 3 * t
+    best = 0
+    bl = math.inf
+    for k in range(3):
+        u = V[e + k]
+        w = V[e + (k + 1) % 3]
+        d = (P[w, 0] - P[u, 0]) ** 2 + (P[w, 1] - P[u, 1]) ** 2
+        if d < bl:
+            bl = d
+            best = k
+    su = VSEG[V[e + best]]
+    sw = VSEG[V[e + (best + 1) % 3]]
+    if su <= 0 or sw <= 0 or su == sw:
+        return False
+    for i in range(2):
+        a = SEGEND[su, i]
+        if APEX[a] == 0:
+            continue
+        if a == SEGEND[sw, 0]:
+            bw = SEGEND[sw, 1]
+        elif a == SEGEND[sw, 1]:
+            bw = SEGEND[sw, 0]
+        else:
+            continue
+        bu = SEGEND[su, 1 - i]
+        ux = P[bu, 0] - P[a, 0]
+        uy = P[bu, 1] - P[a, 1]
+        wx = P[bw, 0] - P[a, 0]
+        wy = P[bw, 1] - P[a, 1]
+        cr = ux * wy - uy * wx
+        # below 60 degrees: dot > 0 and cross^2 < (3/4) |u|^2 |w|^2
+        if ux * wx + uy * wy > 0.0 and cr * cr < 0.75 * (ux * ux + uy * uy) * (wx * wx + wy * wy):
+            return True
+    return False
+
+
+@njit(refcount=False)
+def badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, s2b, aspb, ex_rad):
+    """(bad, key, exempt cause: an EXEMPT_* code) of triangle t.  key: smaller is worse (ordered variant): sin^2 of
+    the smallest angle under the angle criterion alone, 1 / aspect under the aspect
+    criterion alone, the smaller of the two ratios to their bounds under both; shape
+    targets come before area-only targets (key >= 2, largest area first)."""
+    s2, lmax, area2, corner = tri_quality(P, V, t)
+    # aspect ratio = longest edge / smallest height = lmax / (area2 / sqrt(lmax))
+    asp = lmax / area2
+    qbad = s2 < s2b or asp > aspb
+    if s2b < 0.0:
+        key = 1.0 / asp
+    elif aspb == math.inf:
+        key = s2
+    else:
+        key = min(s2 / s2b, aspb / asp)
+    exempt = EXEMPT_NONE
+    if qbad and ex_rad > 0.0:
+        if exempt_shape(P, V, TW, C, APEX, t, ex_rad):
+            exempt = EXEMPT_INPUT_ANGLE
+        elif shortest_edge_across_apex(P, V, APEX, VSEG, SEGEND, t):
+            exempt = EXEMPT_APEX_SHELL
+        if exempt != EXEMPT_NONE:
+            qbad = False
+    abad = 0.5 * area2 > AMAX[t]
+    if abad and not qbad:
+        key = 2.0 + 1.0 / (0.5 * area2)  # after every quality target, largest first
+    return qbad or abad, key, exempt
