@@ -7,8 +7,13 @@
 * :func:`cold_start` -- ``import`` + first call in fresh subprocesses, first
   with an empty numba cache directory, then with that directory populated.
 
-The scripts must run before lepp exists or works: :func:`load_lepp` returns
-the error instead of raising it, and the callers print it in the lepp rows.
+The statistics (medians of timings, geometric means of ratios, the smallest angle) are
+:mod:`lepp.report.stats`, shared with the paper report, re-exported here as
+:func:`median`, :func:`geometric_mean` and :func:`min_angle`.
+
+:func:`load_lepp` returns the error instead of raising it when ``lepp.triangulate`` is
+missing, and the callers print it in the lepp rows.  (Importing the shared statistics
+needs the lepp package to import.)
 """
 from __future__ import annotations
 
@@ -17,7 +22,6 @@ import importlib.util
 import json
 import os
 import platform
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -35,6 +39,8 @@ RESULTS_DIR = BENCH_DIR / "results"
 _USE_SRC = importlib.util.find_spec("lepp") is None
 if _USE_SRC and str(SRC) not in sys.path:
     sys.path.insert(0, str(SRC))
+
+from lepp.report.stats import geometric_mean, median, min_angle  # noqa: E402,F401  (shared)
 
 
 # ---------------------------------------------------------------------------
@@ -88,7 +94,7 @@ def median_time(fn, repeats=5, warmup=1, number=1):
     for _ in range(warmup):
         fn()
     times = [_time_once(fn, number)[0] for _ in range(repeats)]
-    return statistics.median(times), times
+    return median(times), times
 
 
 def interleaved(fns, repeats=5, warmup=1, number=None):
@@ -126,7 +132,7 @@ def interleaved(fns, repeats=5, warmup=1, number=None):
                 run(name, timed=True)
     for name, rec in out.items():
         if "error" not in rec:
-            rec["median"] = statistics.median(rec["times"])
+            rec["median"] = median(rec["times"])
     return out
 
 

@@ -20,11 +20,8 @@ from __future__ import annotations
 
 import argparse
 import hashlib
-import math
 import subprocess
 import sys
-
-import numpy as np
 
 import _harness as H
 from bench_cdt import load_checker, triangle_input
@@ -45,19 +42,9 @@ def angle_switch(e):
 
 
 def min_angle_deg(points, triangles):
-    """Smallest interior angle (degrees) of a triangle mesh, from atan2 of
-    the corner's cross and dot products (the same formula for both meshes)."""
-    p = np.asarray(points, dtype=np.float64)[np.asarray(triangles, dtype=np.int64)]
-    if len(p) == 0:
-        return None
-    best = np.inf
-    for k in range(3):
-        a, b, c = p[:, k], p[:, (k + 1) % 3], p[:, (k + 2) % 3]
-        u, v = b - a, c - a
-        cross = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
-        dot = u[:, 0] * v[:, 0] + u[:, 1] * v[:, 1]
-        best = min(best, float(np.degrees(np.arctan2(cross, dot)).min()))
-    return best
+    """Smallest interior angle (degrees) of a triangle mesh (the same formula for both
+    meshes: lepp.report.stats.min_angle, shared with the paper report)."""
+    return H.min_angle(points, triangles)
 
 
 def run_triangle(pslg, e, area=None):
@@ -105,11 +92,7 @@ def source_state():
             "src_diff_sha1": hashlib.sha1(diff.encode()).hexdigest() if diff else None}
 
 
-def geomean(values):
-    vals = [v for v in values if v is not None and v > 0]
-    if not vals:
-        return None
-    return math.exp(sum(math.log(v) for v in vals) / len(vals))
+geomean = H.geometric_mean
 
 
 def measure_case(triangulate, check_mesh, pslg, e, repeats):

@@ -1,14 +1,16 @@
-"""The paper report (lepp.report.paper2d) in its quick mode: files, sections, verdicts."""
+"""The paper report (lepp.report.paper2d) in its quick mode: files, sections, verdicts; the
+statistics it shares with the benchmarks (lepp.report.stats); the synthetic coastline."""
 import os
 import re
 import sys
 
+import matplotlib  # noqa: F401  (the report draws with it; the test extra installs it)
 import numpy as np
 import pytest
 
-pytest.importorskip("matplotlib")
-
-from lepp.report import paper2d  # noqa: E402
+import lepp
+from lepp import examples
+from lepp.report import common, paper2d, stats
 
 SECTIONS = [
     "## Summary: the paper's claims and what was measured",
@@ -20,6 +22,7 @@ SECTIONS = [
     "## 6. Quality against a triangle budget",
     "## 7. Aspect-ratio criterion (figure 6)",
     "## 8. Meshes of polygons given by their minimal vertices",
+    "### Synthetic coastline",
     "## 9. Odd behaviour noticed in this run",
 ]
 VERDICTS = {"confirmed", "qualified", "refuted"}
@@ -60,7 +63,6 @@ def _check_report(path, with_triangle):
 
 @pytest.fixture(scope="module")
 def quick_report(tmp_path_factory):
-    pytest.importorskip("triangle")
     out = tmp_path_factory.mktemp("paper2d")
     return paper2d.run(str(out), quick=True)
 
@@ -81,32 +83,66 @@ def test_quick_report_without_triangle(tmp_path, monkeypatch, capsys):
 
 
 def test_synthetic_coastline_is_deterministic_and_simple():
-    a = paper2d.synthetic_coastline(4)
-    b = paper2d.synthetic_coastline(4)
+    a = examples.synthetic_coastline(4)
+    b = examples.synthetic_coastline(4)
     assert np.array_equal(a["vertices"], b["vertices"])
     v = a["vertices"]
     assert len(v) > 100
-    assert not paper2d._crossing_edges(v).any()
+    assert not examples._crossing_edges(v).any()
     assert a["area"] > 0
-    assert paper2d._ring_angles(v).min() >= paper2d.COAST_MIN_ANGLE
+    assert examples._ring_angles(v).min() >= examples.COAST_MIN_ANGLE
     assert "synthetic" in a["description"]
     assert np.array_equal(a["segments"][:, 1], (a["segments"][:, 0] + 1) % len(v))
 
 
-def test_small_wedge_corners():
-    # a triangle fan inside a 20-degree wedge: its apex corners lie in a small input angle
-    t = np.radians([0.0, 10.0, 20.0])
-    pts = np.vstack([[0.0, 0.0], np.column_stack([np.cos(t), np.sin(t)])])
-    tri = np.array([[0, 1, 2], [0, 2, 3]])
-    seg = np.array([[0, 1], [1, 2], [2, 3], [3, 0]])
-    small, ang = paper2d._small_wedge_corners(pts, tri, seg, 30.0)
-    assert small[:, 0].all() and not small[:, 1:].any()
-    # the same fan with the wedge opened past e: nothing is exempt
-    t = np.radians([0.0, 20.0, 40.0])
-    pts = np.vstack([[0.0, 0.0], np.column_stack([np.cos(t), np.sin(t)])])
-    small, _ = paper2d._small_wedge_corners(pts, tri, seg, 30.0)
-    assert not small.any()
-    # an interior constrained edge splits the wedge: each half stands on its own
-    seg2 = np.vstack([seg, [[0, 2]]])
-    small, _ = paper2d._small_wedge_corners(pts, tri, seg2, 30.0)
-    assert small[:, 0].all()
+def _square_with_spur(deg):
+    """The square [0,2]^2 with an interior segment from the corner (0, 0) at `deg` degrees
+    to the bottom side: below 30 degrees an input angle no method can fix."""
+    c, sn = np.cos(np.radians(deg)), np.sin(np.radians(deg))
+    v = np.array([[0, 0], [2, 0], [2, 2], [0, 2], [1.5 * c, 1.5 * sn]], float)
+    seg = np.array([[0, 1], [1, 2], [2, 3], [3, 0], [0, 4]])
+    return {"vertices": v, "segments": seg, "holes": np.zeros((0, 2))}
+
+
+@pytest.mark.parametrize("deg", [10.0, 50.0])
+def test_report_counts_exempt_triangles_from_the_mesh_report(deg):
+    """The report's statistics take the exempt triangles from the mesh's report, not from
+    a rule of their own: the count, the bad triangles and the smallest angle outside the
+    exempt ones agree with report["small_input_angle_triangles"] and the report's
+    min_angle_outside_small_input_angles."""
+    ex = _square_with_spur(deg)
+    m = lepp.triangulate(ex["vertices"], ex["segments"], min_angle=30)
+    rep = m.report
+    s = common._lstats(m, ex, 30.0)
+    ids = rep["small_input_angle_triangles"]
+    assert s["exempt"] == len(ids)
+    assert (deg < 30) == (len(ids) > 0)
+    causes = rep.get("exempt")      # {cause: count}, when the mesh's report has it
+    assert s["exempt_by_cause"] == ({k: v for k, v in causes.items() if v} if causes is not None
+                                    else ({"small input angle": len(ids)} if ids else {}))
+    assert s["bad"] == 0 if m.complete else s["bad"] > 0
+    ang = lepp.quality.min_angles(m.points, m.triangles)
+    keep = np.ones(len(ang), bool)
+    keep[ids] = False
+    assert s["min_free"] == pytest.approx(float(ang[keep].min()))
+    assert s["min_free"] == pytest.approx(rep["min_angle_outside_small_input_angles"])
+    # Triangle's output has no report: every triangle is held to the bound
+    t = stats.mesh_stats(m.points, m.triangles, m.segments, len(ex["vertices"]), 30.0)
+    assert t["exempt"] == 0
+    assert t["bad"] == int((ang < 30.0 - stats.ANGLE_TOL).sum())
+    assert t["min_free"] == pytest.approx(float(ang.min()))
+
+
+def test_shared_statistics():
+    assert stats.median([3.0, 1.0, 2.0]) == 2.0
+    assert stats.geometric_mean([2.0, 8.0]) == pytest.approx(4.0)
+    assert stats.geometric_mean([None, 0.0, -1.0, float("nan"), 9.0]) == pytest.approx(9.0)
+    assert stats.geometric_mean([]) is None
+    assert np.isnan(stats.geometric_mean([], empty=float("nan")))
+    assert stats.angle_class_counts([5.0, 15.0, 25.0, 29.9, 30.0, 45.0], 30.0).tolist() == \
+        [1, 1, 2]
+    # the equilateral triangle: aspect ratio (longest edge / smallest height) 2/sqrt(3)
+    P = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, np.sqrt(3) / 2]])
+    assert stats.aspect_ratios(P, [[0, 1, 2]])[0] == pytest.approx(2 / np.sqrt(3))
+    assert stats.min_angle(P, [[0, 1, 2]]) == pytest.approx(60.0)
+    assert stats.min_angle(P, np.zeros((0, 3), int)) is None

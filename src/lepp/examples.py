@@ -37,7 +37,11 @@ __all__ = [
     "names",
     "benchmark_set",
     "ring_area",
+    "ring_interior_angles",
+    "synthetic_coastline",
 ]
+
+COAST_MIN_ANGLE = 5.0          # synthetic coastline: spikes sharper than this are removed
 
 
 # ---------------------------------------------------------------------------
@@ -430,3 +434,146 @@ def get(name):
 def benchmark_set():
     """Names of the examples in the benchmark set."""
     return list(_BENCHMARK_SET)
+
+
+# --------------------------------------------------------------------------- coastline
+def _crossing_edges(ring):
+    """Mask of the edges (i -> i+1) of a closed ring that meet a non-adjacent edge."""
+    n = len(ring)
+    a = ring
+    b = np.roll(ring, -1, axis=0)
+    lo = np.minimum(a, b)
+    hi = np.maximum(a, b)
+    bad = np.zeros(n, bool)
+    idx = np.arange(n)
+
+    def orient(p, q, r):
+        return (q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0])
+
+    for s in range(0, n, 512):
+        i = idx[s:s + 512]
+        ov = ((lo[i, None, 0] <= hi[None, :, 0]) & (lo[None, :, 0] <= hi[i, None, 0]) &
+              (lo[i, None, 1] <= hi[None, :, 1]) & (lo[None, :, 1] <= hi[i, None, 1]))
+        d = np.abs(i[:, None] - idx[None, :])
+        ov &= np.minimum(d, n - d) > 1
+        ii, jj = np.nonzero(ov)
+        if not len(ii):
+            continue
+        ii = i[ii]
+        o1 = orient(a[ii], b[ii], a[jj])
+        o2 = orient(a[ii], b[ii], b[jj])
+        o3 = orient(a[jj], b[jj], a[ii])
+        o4 = orient(a[jj], b[jj], b[ii])
+        hit = (o1 * o2 <= 0) & (o3 * o4 <= 0)
+        bad[ii[hit]] = True
+        bad[jj[hit]] = True
+    return bad
+
+
+def _displace(rng, ring, levels, rough):
+    """Midpoint displacement of a simple closed ring: every level puts a point beside the
+    midpoint of each edge, off along the edge normal by rough * length * N(0, 1) (clipped);
+    displacements that would make the ring cross itself are halved until it does not."""
+    for _ in range(levels):
+        a = ring
+        b = np.roll(ring, -1, axis=0)
+        mid = 0.5 * (a + b)
+        d = b - a
+        length = np.hypot(d[:, 0], d[:, 1])
+        normal = np.column_stack([-d[:, 1], d[:, 0]]) / length[:, None]
+        amp = rough * length * np.clip(rng.standard_normal(len(ring)), -2.5, 2.5)
+        new = np.empty((2 * len(ring), 2))
+        new[0::2] = ring
+        for attempt in range(40):
+            new[1::2] = mid + amp[:, None] * normal
+            bad = np.flatnonzero(_crossing_edges(new))
+            if not len(bad):
+                break
+            k = np.unique(np.concatenate([bad // 2, ((bad + 1) % len(new)) // 2]))
+            amp[k] = 0.0 if attempt >= 30 else 0.5 * amp[k]
+        ring = new
+    return ring
+
+
+def _ring_angles(ring):
+    """Angle (degrees, in (0, 180]) between the two edges at every vertex of a ring."""
+    u = np.roll(ring, 1, axis=0) - ring
+    w = np.roll(ring, -1, axis=0) - ring
+    return np.degrees(np.abs(np.arctan2(u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0],
+                                        (u * w).sum(axis=1))))
+
+
+def _segment_hits_ring(ring, p, q, skip):
+    """Does the segment p-q meet an edge (i -> i+1) of the ring, edges in `skip` aside?"""
+    a = ring
+    b = np.roll(ring, -1, axis=0)
+
+    def orient(u, v, w):
+        return (v[..., 0] - u[..., 0]) * (w[..., 1] - u[..., 1]) - \
+            (v[..., 1] - u[..., 1]) * (w[..., 0] - u[..., 0])
+
+    hit = (orient(p, q, a) * orient(p, q, b) <= 0) & (orient(a, b, p) * orient(a, b, q) <= 0)
+    hit[list(skip)] = False
+    return bool(hit.any())
+
+
+def ring_interior_angles(ring):
+    """Interior angle (degrees, in (0, 360)) at every vertex of a counter-clockwise ring."""
+    u = np.roll(ring, 1, axis=0) - ring
+    w = np.roll(ring, -1, axis=0) - ring
+    return np.degrees(np.arctan2(w[:, 0] * u[:, 1] - w[:, 1] * u[:, 0],
+                                 (u * w).sum(axis=1))) % 360.0
+
+
+def _remove_spikes(ring, min_angle):
+    """Drop the vertices where the ring turns back sharper than min_angle (needle
+    spikes left by the displacement), one at a time, keeping the ring simple."""
+    for _ in range(len(ring)):
+        ang = _ring_angles(ring)
+        n = len(ring)
+        removed = False
+        for i in np.argsort(ang)[:16]:
+            if ang[i] >= min_angle:
+                break
+            p, q = ring[(i - 1) % n], ring[(i + 1) % n]
+            # the new edge p-q replaces edges i-1 and i; its neighbours share endpoints
+            skip = {(i - 2) % n, (i - 1) % n, i % n, (i + 1) % n}
+            if not _segment_hits_ring(ring, p, q, skip):
+                ring = np.delete(ring, i, axis=0)
+                removed = True
+                break
+        if not removed:
+            break
+    return ring
+
+
+def synthetic_coastline(levels=8, seed=1996):
+    """A deterministic, synthetic coastline-like island: a smooth random blob of 12
+    vertices, then ``levels`` rounds of midpoint displacement (roughness 0.3 of the edge
+    length), so about 12 * 2**levels vertices; needle spikes sharper than
+    COAST_MIN_ANGLE degrees are removed.
+
+    Returns an example dict (see the module docstring).  ``lepp.report`` uses it for the
+    paper report's coastline, the tests for fractal-coastline contracts.  Not real data (there is no network access to
+    coastline data sets here); the ring is checked to be simple."""
+    rng = np.random.default_rng(seed)
+    n0 = 12
+    th = 2.0 * np.pi * np.arange(n0) / n0
+    r = np.ones(n0)
+    for k in range(2, 7):
+        r += 0.6 / k * rng.standard_normal() * np.cos(k * th + rng.uniform(0.0, 2.0 * np.pi))
+    ring = np.column_stack([r * np.cos(th), r * np.sin(th)])
+    ring = _displace(rng, ring, int(levels), 0.3)
+    ring = _remove_spikes(ring, COAST_MIN_ANGLE)
+    if _crossing_edges(ring).any():
+        raise RuntimeError("synthetic coastline is not simple")
+    if ring_area(ring) < 0:
+        ring = ring[::-1].copy()
+    n = len(ring)
+    seg = np.column_stack([np.arange(n), (np.arange(n) + 1) % n]).astype(np.int64)
+    return {"vertices": ring, "segments": seg, "holes": np.zeros((0, 2)),
+            "segment_markers": np.ones(n, np.int64), "name": "coastline",
+            "description": f"synthetic coastline-like island ({n} vertices, midpoint "
+                           f"displacement, {levels} levels, seed {seed}, spikes below "
+                           f"{COAST_MIN_ANGLE:g} degrees removed)",
+            "area": ring_area(ring)}
