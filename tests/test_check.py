@@ -545,11 +545,10 @@ def test_hypothesis_brute_force_delaunay_accepted(pts, offset, scale):
             assert C.brute_force_delaunay_ok(P, T2) != []
 
 
-def test_moderate_grid_is_fast():
-    import time
+def test_moderate_grid():
+    # 44k triangles through every check (no wall-clock bound: the suite's run time is
+    # what shows a checker gone quadratic)
     P, T, B, area = grid(150, 150, h=1 / 149, rng=np.random.default_rng(9))
-    t0 = time.perf_counter()
     st_ = check_mesh(P, T, input_vertices=P, input_segments=B, segments=B,
                      area=area, min_angle=44.99)
     assert st_["n_triangles"] == 2 * 149 * 149
-    assert time.perf_counter() - t0 < 10.0

@@ -58,7 +58,6 @@ def test_mesh_poly_to_triangle_files(files, capsys):
 
 
 def test_mesh_geojson_to_msh_and_info(files, capsys):
-    pytest.importorskip("meshio")
     out = files / "shape.msh"
     assert main(["mesh", str(files / "shape.geojson"), "-o", str(out), "--min-angle",
                  "25", "-q", "--no-progress"]) == 0
@@ -73,7 +72,6 @@ def test_mesh_geojson_to_msh_and_info(files, capsys):
 
 
 def test_mesh_example_to_vtu_svg(tmp_path, capsys):
-    pytest.importorskip("meshio")
     assert main(["mesh", "square_with_hole", "-o", str(tmp_path / "h.vtu"), "--plot",
                  str(tmp_path / "h.svg"), "--min-angle", "28", "-q"]) == 0
     assert (tmp_path / "h.vtu").exists() and (tmp_path / "h.svg").exists()
@@ -125,8 +123,6 @@ def test_report_missing_module(tmp_path, monkeypatch, capsys):
     ["report", "paper-3d", "--out", "{d}/r"],
 ])
 def test_bad_input_one_line_exit_2(argv, files, capsys):
-    pytest.importorskip("meshio") if any("vtu" in a or "unknownext" in a for a in argv) \
-        else None
     (files / "bad.poly").write_text("4 2 0 0\n1 0 0\n2 x 0\n")
     (files / "bad.geojson").write_text("{oops")
     (files / "odd.geojson").write_text(json.dumps({"type": "Polygon",

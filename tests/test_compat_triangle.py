@@ -1,22 +1,16 @@
 """lepp.compat.triangle: the uses shown in the `triangle` package's documentation, checked
-for validity (independent checker), for the documented meaning of each switch, and,
-where the `triangle` package is installed, for the same keys, dtypes and shapes as its
-output for the same call."""
+for validity (independent checker), for the documented meaning of each switch, and
+against the `triangle` package (installed by the test extra) for the same keys, dtypes and
+shapes as its output for the same call."""
 import warnings
 
 import numpy as np
 import pytest
 
+import triangle as tr
+
 import lepp.compat.triangle as lt
 from lepp.tri.check import check_mesh, polygon_area
-
-try:
-    import triangle as tr
-except ImportError:  # the bench extra; the side-by-side comparisons skip without it
-    tr = None
-
-needs_triangle = pytest.mark.skipif(tr is None, reason="the triangle package is not "
-                                    "installed (pip install lepp[bench])")
 
 
 # --------------------------------------------------------------------------- inputs
@@ -101,8 +95,7 @@ def same_layout(a, b):
 
 def side_by_side(d, opts):
     out = lt.triangulate(d, opts)
-    if tr is not None:
-        same_layout(tr.triangulate(d, opts), out)
+    same_layout(tr.triangulate(d, opts), out)
     return out
 
 
@@ -292,10 +285,9 @@ def test_markers_follow_triangle_rules():
     assert np.all(sm[np.isclose(mid[:, 1], 1)] == 1)          # 0 on the boundary -> 1
     assert np.all(sm[np.isclose(mid[:, 0], 0)] == 6)
     assert np.all(sm[np.isclose(mid[:, 1], 0.5) & (mid[:, 0] > 0.4)] == 0)  # interior
-    if tr is not None:
-        ref = tr.triangulate(d, "p")
-        mine = lt.triangulate(d, "p")
-        assert np.array_equal(ref["vertex_markers"], mine["vertex_markers"])
+    ref = tr.triangulate(d, "p")
+    mine = lt.triangulate(d, "p")
+    assert np.array_equal(ref["vertex_markers"], mine["vertex_markers"])
 
 
 def test_convex_hull_c_and_jettison_j():
@@ -392,7 +384,6 @@ def test_hole_and_region_outside_are_ignored_with_a_warning():
         lt.triangulate(d, "pAQ")                    # Q: quiet
 
 
-@needs_triangle
 @pytest.mark.parametrize("name, opts", [("box", "pc"), ("box", "pcqa0.05ne"),
                                         ("A", "pq"), ("la", "pqAane"),
                                         ("bbox.1", "ra"), ("double_hex2", "pq"),

@@ -3,19 +3,12 @@ import math
 
 import numpy as np
 import pytest
+import triangle
 
 from lepp import examples
 
-try:
-    import triangle as _triangle  # noqa: F401
-    HAVE_TRIANGLE = True
-except ImportError:
-    HAVE_TRIANGLE = False
-
 
 def _load(name):
-    if name == "A" and not HAVE_TRIANGLE:
-        pytest.skip("example 'A' needs the triangle package")
     return examples.get(name)
 
 
@@ -221,7 +214,6 @@ def test_triangle_A_needs_triangle(monkeypatch):
 
 
 def _triangle_area(name):
-    triangle = pytest.importorskip("triangle")
     d = _example(name)
     inp = {"vertices": d["vertices"]}
     opts = "Q"

@@ -21,23 +21,22 @@ exception; inputs that are valid by construction are never refused, point sets a
 refused exactly when they have fewer than 3 distinct points or are collinear, and the
 triangle count of a point set is 2n - 2 - b (b points on the hull boundary).
 Refinement (min_angle in [20, 30], random variant and point rule, capped at
-REFINE_BUDGET vertices and a time limit): a valid mesh whose triangles all have their
-angles >= min_angle except the reported exempt ones, the run "done" and complete --
-except for the known bugs described at TINY_INPUT_ANGLE below.
+REFINE_BUDGET vertices, so that a run that would not terminate stops at the cap and
+fails): a valid mesh whose triangles all have their angles >= min_angle except the
+reported exempt ones, the run "done" and complete.  No input is left out: the old
+exclusions (near-zero input angles, offsets, stalls at small input angles) cited bugs
+that the fixtures in tests/regressions/ now guard as fixed.
 
 The ci profile (conftest) is derandomized; the CDT tests run 1500 examples in all.
 """
 import math
-import signal
-from contextlib import contextmanager
 from fractions import Fraction
 
 import numpy as np
 import pytest
 
-hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, assume, event, given, note, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
+from hypothesis import HealthCheck, assume, event, given, note, settings
+from hypothesis import strategies as st
 
 import lepp  # noqa: E402
 from lepp import InputError  # noqa: E402
@@ -55,25 +54,6 @@ def n_examples(k):
 
 VARIANTS = ["ordered", "non-ordered", "all-triangles"]
 POINTS = ["midpoint", "centroid"]
-
-
-@contextmanager
-def time_limit(seconds):
-    """Fail (instead of hanging) when a run does not finish in time."""
-    if not hasattr(signal, "setitimer"):
-        yield
-        return
-
-    def handler(signum, frame):
-        raise TimeoutError(f"lepp did not finish within {seconds} s")
-
-    old = signal.signal(signal.SIGALRM, handler)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, old)
 
 
 # ---------------------------------------------------------------------------
@@ -305,42 +285,22 @@ def smallest_segment_angle(mesh):
     return best
 
 
-# Known bugs (pinned down as strict xfails by the fixtures in tests/regressions/):
-# * near-zero input angles (the slivers of cdt_overlapping_segments_one_crossing,
-#   cdt_vertex_on_split_segment_dropped) make
-#   refinement emit degenerate or overlapping triangles (refine_crossing_clones_degenerate,
-#   refine_vertex_on_split_segment_invalid): inputs whose CDT has an input angle or a
-#   triangle angle below TINY_INPUT_ANGLE are left out of the soup refinement test;
-# * input angles below the bound often make refinement stall (targets given up at the
-#   resolution floor) instead of finishing with the small angles exempt
-#   (refine_dangling_segment_1deg, refine_corner_segment_12deg_e30, ...): there the
-#   property is an honest report -- valid mesh, complete False, a "stalled" reason, and
-#   every triangle below the bound is exempt or listed in report["bad_triangles"].
-TINY_INPUT_ANGLE = 1.0
-
 # refinement runs in the property tests are capped: reaching the cap counts as not
 # terminating
 REFINE_BUDGET = 30_000
 
 
 def refined_outcome(mesh, cdt, e):
-    """The outcome of a refinement run: "done" and complete, or -- only where the input
-    has an angle below the bound (the known stall) -- an honest "stalled" report.
-    Returns the triangles allowed below the bound (exempt, plus the reported bad ones
-    of a stalled run)."""
+    """The outcome of a refinement run: "done" and complete, also at input angles below
+    the bound (their triangles exempt).  Returns the exempt triangles."""
     rep = mesh.report
-    exempt = list(rep["small_input_angle_triangles"])
-    if rep["stopped"] != "done":
-        small = smallest_segment_angle(cdt)
-        note(f"stopped: {rep['stopped']}; smallest input angle {small:.3g} deg")
-        event("stalled at a small input angle")
-        assert small < e, rep["stopped"]
-        assert "stalled" in rep["stopped"] and mesh.complete is False
-        assert 0 < rep["still_bad"] == len(rep["bad_triangles"])
-        exempt += rep["bad_triangles"]
-    else:
-        assert mesh.complete and rep["still_bad"] == 0
-    return exempt
+    small = smallest_segment_angle(cdt)
+    note(f"stopped: {rep['stopped']}; smallest input angle {small:.3g} deg")
+    if small < e:
+        event("input angle below the bound")
+    assert rep["stopped"] == "done", rep["stopped"]
+    assert mesh.complete and rep["still_bad"] == 0
+    return list(rep["small_input_angle_triangles"])
 
 
 def effective(pslg):
@@ -371,8 +331,7 @@ CDT = settings(max_examples=n_examples(400),
 @given(star_pslgs())
 def test_star_polygons_cdt(pslg):
     note(f"scale {pslg['scale']}")
-    with time_limit(30):
-        mesh = lepp.triangulate(pslg["vertices"], pslg["segments"], pslg["holes"])
+    mesh = lepp.triangulate(pslg["vertices"], pslg["segments"], pslg["holes"])
     assert mesh.complete
     # by construction every vertex is in the closed domain and used
     assert "vertices_outside_domain" not in mesh.report
@@ -388,8 +347,7 @@ def test_star_polygons_cdt(pslg):
 def test_point_clouds_cdt(pts):
     n_distinct, collinear = distinct_and_collinear(pts)
     try:
-        with time_limit(30):
-            mesh = lepp.triangulate(pts)
+        mesh = lepp.triangulate(pts)
     except InputError as exc:
         # only degenerate inputs are refused
         assert n_distinct < 3 or collinear, f"valid input refused: {exc}"
@@ -410,8 +368,7 @@ def test_point_clouds_cdt(pts):
 def test_grid_points_cdt(pts):
     n_distinct, collinear = distinct_and_collinear(pts)
     try:
-        with time_limit(30):
-            mesh = lepp.triangulate(pts)
+        mesh = lepp.triangulate(pts)
     except InputError as exc:
         assert n_distinct < 3 or collinear, f"valid input refused: {exc}"
         event("InputError")
@@ -430,8 +387,7 @@ def test_grid_points_cdt(pts):
 def test_segment_soups_cdt(soup):
     V, S = soup
     try:
-        with time_limit(30):
-            mesh = lepp.triangulate(V, S)
+        mesh = lepp.triangulate(V, S)
     except InputError as exc:
         note(f"InputError: {exc}")
         event(f"InputError: {' '.join(str(exc).split()[:4])}")
@@ -452,14 +408,13 @@ def test_segment_soups_cdt(soup):
 def test_star_polygons_refine(pslg, e, variant, point):
     note(f"scale {pslg['scale']}")
     cdt = lepp.triangulate(pslg["vertices"], pslg["segments"], pslg["holes"])
-    with time_limit(60):
-        mesh = lepp.triangulate(pslg["vertices"], pslg["segments"], pslg["holes"],
-                                min_angle=e, variant=variant, point=point,
-                                max_vertices=REFINE_BUDGET)
+    mesh = lepp.triangulate(pslg["vertices"], pslg["segments"], pslg["holes"],
+                            min_angle=e, variant=variant, point=point,
+                            max_vertices=REFINE_BUDGET)
     exempt = refined_outcome(mesh, cdt, e)
     # crossing interior segments: rounded split vertices, so the soup-style check of the
     # segments (the chain walk's tolerance is ambiguous at small crossing angles)
-    if "crossing_vertices" in mesh.report or exempt != mesh.report["small_input_angle_triangles"]:
+    if "crossing_vertices" in mesh.report:
         assert_valid_loose(mesh, *effective(pslg))
         check.check_area(mesh.points, mesh.triangles, pslg["area"])
     else:
@@ -473,19 +428,16 @@ def test_star_polygons_refine(pslg, e, variant, point):
 def test_grid_points_refine(pts, e, variant, point):
     n_distinct, collinear = distinct_and_collinear(pts)
     assume(n_distinct >= 3 and not collinear)
-    with time_limit(60):
-        mesh = lepp.triangulate(pts, min_angle=e, variant=variant, point=point,
-                                max_vertices=REFINE_BUDGET)
+    mesh = lepp.triangulate(pts, min_angle=e, variant=variant, point=point,
+                            max_vertices=REFINE_BUDGET)
     assert mesh.report["stopped"] == "done", mesh.report["stopped"]
     assert mesh.complete
     assert_valid(mesh, {"vertices": pts}, refined=True, min_angle=e)
 
 
-# no offsets for refined soups: far from the origin the cascades at small input angles
-# reach the float resolution and emit degenerate triangles (refine_offset_1e7_degenerate)
 @settings(max_examples=n_examples(120),
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
-@given(segment_soups(shifts=(0.0,)), st.floats(20.0, 30.0), st.sampled_from(VARIANTS),
+@given(segment_soups(), st.floats(20.0, 30.0), st.sampled_from(VARIANTS),
        st.sampled_from(POINTS))
 def test_segment_soups_refine(soup, e, variant, point):
     V, S = soup
@@ -497,15 +449,15 @@ def test_segment_soups_refine(soup, e, variant, point):
     sliver = check.check_mesh(mesh0.points, mesh0.triangles,
                               constrained_delaunay=False)["min_angle"]
     note(f"smallest input angle {small:.3g} deg, smallest CDT angle {sliver:.3g} deg")
-    # near-degenerate inputs (slivers below the resolution) are the known bugs
-    # refine_crossing_clones_degenerate / refine_vertex_on_split_segment_invalid
-    assume(small >= TINY_INPUT_ANGLE and sliver >= TINY_INPUT_ANGLE)
-    with time_limit(60):
-        mesh = lepp.triangulate(V, S, min_angle=e, variant=variant, point=point,
-                                max_vertices=REFINE_BUDGET)
+    mesh = lepp.triangulate(V, S, min_angle=e, variant=variant, point=point,
+                            max_vertices=REFINE_BUDGET)
     exempt = refined_outcome(mesh, mesh0, e)
     stats = check_soup(mesh, V, S)
     check.check_min_angle(mesh.points, mesh.triangles, e, angle_exempt=exempt)
-    # refinement does not change the domain
+    # refinement does not change the domain, but for the rounding of the points it puts on
+    # slanted segments: each moves the boundary by at most an ulp of the coordinates, so
+    # the area moves by at most about eps * max|x| * (total segment length)
     a0 = check.check_mesh(mesh0.points, mesh0.triangles, constrained_delaunay=False)["area"]
-    assert stats["area"] == pytest.approx(a0, rel=1e-9)
+    length = float(np.hypot(*(V[S[:, 0]] - V[S[:, 1]]).T).sum()) if len(S) else 0.0
+    slack = 4 * np.finfo(float).eps * float(np.abs(V).max()) * length
+    assert stats["area"] == pytest.approx(a0, rel=1e-9, abs=slack)

@@ -136,7 +136,7 @@ def test_geojson_mesh_is_valid(geojson_mesh):
 
 
 def test_shapely_geometry():
-    shapely = pytest.importorskip("shapely.geometry")
+    import shapely.geometry as shapely
     from lepp.io import from_shapely
     g = shapely.MultiPolygon([
         shapely.Polygon([(0, 0), (2, 0), (2, 2), (0, 2)],
@@ -151,7 +151,7 @@ def test_shapely_geometry():
 @pytest.mark.parametrize("which", ["poly", "geojson"])
 @pytest.mark.parametrize("fmt", [".vtu", ".msh", "-22.msh"])
 def test_written_mesh_reads_back(which, fmt, poly_mesh, geojson_mesh, tmp_path):
-    meshio = pytest.importorskip("meshio")
+    import meshio
     pslg, mesh = poly_mesh if which == "poly" else geojson_mesh
     _check(mesh, AREA)
     path = tmp_path / ("out" + fmt)
@@ -182,7 +182,6 @@ def test_written_mesh_reads_back(which, fmt, poly_mesh, geojson_mesh, tmp_path):
 
 
 def test_non_integer_attributes_and_zero_markers(tmp_path):
-    pytest.importorskip("meshio")
     d = from_geojson(GEOJSON)
     d["regions"][:, 2] = [0.5, -2.25]
     mesh = _mesh(dict(d, segment_markers=d["segment_markers"] - 1))
@@ -193,7 +192,6 @@ def test_non_integer_attributes_and_zero_markers(tmp_path):
 
 
 def test_to_meshio_and_trimesh_methods(poly_mesh, tmp_path):
-    pytest.importorskip("meshio")
     _, mesh = poly_mesh
     m = mesh.to_meshio()
     assert m.points.shape == (len(mesh.points), 3)
@@ -223,7 +221,6 @@ def test_triangle_files_and_svg_need_nothing(poly_mesh, tmp_path):
 
 
 def test_png_and_plot(poly_mesh, tmp_path):
-    pytest.importorskip("matplotlib")
     _, mesh = poly_mesh
     write(mesh, tmp_path / "m.png")
     assert (tmp_path / "m.png").stat().st_size > 1000
@@ -234,8 +231,6 @@ def test_png_and_plot(poly_mesh, tmp_path):
 
 
 def test_xdmf(poly_mesh, tmp_path):
-    pytest.importorskip("meshio")
-    pytest.importorskip("h5py")
     _, mesh = poly_mesh
     write(mesh, tmp_path / "m.xdmf")
     back = lepp.read(tmp_path / "m.xdmf")

@@ -160,7 +160,7 @@ def test_missing_sibling_node(tmp_path):
 
 
 def test_reads_triangle_A_like_triangle_does():
-    triangle = pytest.importorskip("triangle")
+    import triangle
     from triangle.data import get_data_dir
 
     ours = read_poly(os.path.join(get_data_dir(), "A.poly"))

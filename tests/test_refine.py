@@ -24,8 +24,6 @@ ANGLES = [20, 25, 28, 30]
 
 
 def load(name):
-    if name == "A":
-        pytest.importorskip("triangle")
     return examples.get(name)
 
 
@@ -80,9 +78,6 @@ def check_exempt_are_small_input_angles(mesh, e, n_input):
 # the benchmark matrix: every angle x variant x point rule on the benchmark set
 # ---------------------------------------------------------------------------
 
-KNOWN_STALL = ("square400", 30, "all-triangles", "midpoint")
-
-
 @pytest.mark.parametrize("point", POINTS)
 @pytest.mark.parametrize("variant", VARIANTS)
 @pytest.mark.parametrize("e", ANGLES)
@@ -91,15 +86,6 @@ def test_benchmark_matrix(name, e, variant, point):
     ex = load(name)
     mesh = refine(ex, min_angle=e, variant=variant, point=point)
     rep = mesh.report
-    if (name, e, variant, point) == KNOWN_STALL and rep["stopped"] != "done":
-        # the all-triangles rounds with the midpoint rule are known to stall here: what
-        # comes back must still be a valid mesh, flagged incomplete with a stall reason
-        assert "stalled" in rep["stopped"]
-        assert mesh.complete is False
-        assert rep["still_bad"] > 0
-        assert_valid(mesh, pslg_of(ex), refined=True)
-        pytest.xfail(f"all-triangles + midpoint stalls at 30 degrees on square400 "
-                     f"(min angle {rep['min_angle']:.3f})")
     assert rep["stopped"] == "done", rep["stopped"]
     assert mesh.complete is True
     assert rep["still_bad"] == 0
@@ -428,19 +414,11 @@ def test_criterion_aspect(variant, e):
 
 
 def test_centroid_vs_midpoint_differ_but_both_valid():
-    ex = examples.get("A") if _have_triangle() else examples.get("minimal_polygon")
+    ex = examples.get("A")
     a = refine(ex, min_angle=28, point="midpoint")
     b = refine(ex, min_angle=28, point="centroid")
     assert a.complete and b.complete
     assert not (len(a.points) == len(b.points) and np.array_equal(a.points, b.points))
-
-
-def _have_triangle():
-    try:
-        import triangle  # noqa: F401
-        return True
-    except ImportError:
-        return False
 
 
 def test_refinement_deterministic():

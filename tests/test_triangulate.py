@@ -17,16 +17,9 @@ from lepp.tri.check import MeshCheckError, check_mesh
 from conftest import (assert_valid, edge_set, mesh_edges, pslg_of, regression_cases,
                       run_regression_case)
 
-try:
-    import triangle as _triangle  # noqa: F401
-    HAVE_TRIANGLE = True
-except ImportError:
-    HAVE_TRIANGLE = False
 
 
 def load(name):
-    if name == "A":
-        pytest.importorskip("triangle")
     return examples.get(name)
 
 
@@ -110,7 +103,6 @@ def test_examples_cdt(name):
             assert mk in set(np.asarray(markers)[on].tolist())
 
 
-@pytest.mark.skipif(not HAVE_TRIANGLE, reason="needs the triangle package")
 @pytest.mark.parametrize("name", ["square40", "plate", "comb", "l_shape", "A"])
 def test_examples_same_triangle_count_as_triangle(name):
     import triangle
@@ -577,13 +569,14 @@ def _outside_mesh(points, triangles, p):
     return not inside.any()
 
 
-@pytest.mark.parametrize("case", regression_cases("cdt"))
+@pytest.mark.parametrize("case", [c for c in regression_cases("cdt")
+                                  if (c.values[0].get("expect") or {}).get("strict", True)])
 def test_regression_fixture_strict(case):
     """Every cdt fixture with the strict checks: each input segment covered by a chain of
     mesh edges, each input vertex meshed unless reported outside the domain, and those
-    reported outside lie outside the mesh."""
-    if not (case.get("expect") or {}).get("strict", True):
-        pytest.skip("near-degenerate input: the tolerant collinearity test does not apply")
+    reported outside lie outside the mesh.  Fixtures marked "strict": false
+    (near-degenerate inputs: the tolerant collinearity test does not apply) are not
+    collected here; test_regression_fixture runs them."""
     mesh = lepp.triangulate(case["vertices"], case.get("segments"), case.get("holes"),
                             **(case.get("options") or {}))
     assert_valid(mesh, {"vertices": case["vertices"], "segments": case.get("segments"),
