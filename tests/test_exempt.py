@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 import lepp
 from lepp import examples
-from lepp.report.paper2d import synthetic_coastline
+from lepp.examples import synthetic_coastline
 from lepp.tri.check import MeshCheckError, check_shape
 
 from conftest import assert_exemptions, assert_valid, effective_pslg, pslg_of

@@ -108,8 +108,8 @@ def _square_with_spur(deg):
 def test_report_counts_exempt_triangles_from_the_mesh_report(deg):
     """The report's statistics take the exempt triangles from the mesh's report, not from
     a rule of their own: the count, the bad triangles and the smallest angle outside the
-    exempt ones agree with report["small_input_angle_triangles"] and the report's
-    min_angle_outside_small_input_angles."""
+    exempt ones agree with report["small_input_angle_triangles"], report["exempt"] and
+    the report's min_angle_non_exempt."""
     ex = _square_with_spur(deg)
     m = lepp.triangulate(ex["vertices"], ex["segments"], min_angle=30)
     rep = m.report
@@ -117,15 +117,13 @@ def test_report_counts_exempt_triangles_from_the_mesh_report(deg):
     ids = rep["small_input_angle_triangles"]
     assert s["exempt"] == len(ids)
     assert (deg < 30) == (len(ids) > 0)
-    causes = rep.get("exempt")      # {cause: count}, when the mesh's report has it
-    assert s["exempt_by_cause"] == ({k: v for k, v in causes.items() if v} if causes is not None
-                                    else ({"small input angle": len(ids)} if ids else {}))
+    assert s["exempt_by_cause"] == {k: v for k, v in rep["exempt"].items() if v}
     assert s["bad"] == 0 if m.complete else s["bad"] > 0
     ang = lepp.quality.min_angles(m.points, m.triangles)
     keep = np.ones(len(ang), bool)
     keep[ids] = False
     assert s["min_free"] == pytest.approx(float(ang[keep].min()))
-    assert s["min_free"] == pytest.approx(rep["min_angle_outside_small_input_angles"])
+    assert s["min_free"] == pytest.approx(rep["min_angle_non_exempt"])
     # Triangle's output has no report: every triangle is held to the bound
     t = stats.mesh_stats(m.points, m.triangles, m.segments, len(ex["vertices"]), 30.0)
     assert t["exempt"] == 0

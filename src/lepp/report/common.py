@@ -43,9 +43,7 @@ EXEMPT_NOTE = ("lepp's exempt triangles are those its report lists "
 def exempt_of(mesh):
     """(exempt triangle ids, {cause: count}) as the mesh's report gives them."""
     ids = [int(t) for t in mesh.report.get("small_input_angle_triangles", [])]
-    causes = mesh.report.get("exempt")
-    if causes is None:
-        causes = {"small input angle": len(ids)} if ids else {}
+    causes = mesh.report.get("exempt", {})
     return ids, {str(k): int(v) for k, v in dict(causes).items() if v}
 
 

@@ -43,7 +43,7 @@ causes, both at a small input angle:
     to angles below theta, a star of rays at 0, 7, 15, 40, 100, 101.5 and 250 degrees at
     min_angle 25 (a 25 degree wedge, exactly theta) cascaded the same way (799 vertices,
     "stalled"; with the 60 degree rule: "done", 103).  On the fractal coastlines
-    (``synthetic_coastline(8)``, ``(10)``, min_angle 30) this cause exempts 10 and 35
+    (``lepp.examples.synthetic_coastline(8)``, ``(10)``, min_angle 30) this cause exempts 10 and 35
     triangles and saves 11 and 60 vertices.  Another algorithm could grade the wedge
     and fix these triangles, so lepp reports them apart: the ``input_angle`` count is
     exactly the triangles no algorithm can fix.
