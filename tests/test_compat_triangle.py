@@ -351,18 +351,47 @@ def test_vertex_attributes_are_interpolated():
 
 
 def test_ignored_switches_are_accepted():
-    out = lt.triangulate(SQUARE_PSLG, "pzQiFlXI")
+    out = lt.triangulate(SQUARE_PSLG, "pzQiFlXIsgvh")
     assert len(out["triangles"]) == 2
 
 
-@pytest.mark.parametrize("opts, names", [("pu", ["'u'"]), ("pvo2", ["'v'", "'o2'"]),
-                                         ("pY", ["'Y'"]), ("ps", ["'s'"]),
-                                         ("px", ["'x'"]), ("pa1e-3", ["'3'"])])
-def test_unsupported_switches_raise(opts, names):
+@pytest.mark.parametrize("opts", ["pqY", "pa0.1YY", "pDY"])
+def test_Y_with_refinement_is_refused_by_name(opts):
     with pytest.raises(ValueError) as info:
         lt.triangulate(SQUARE_PSLG, opts)
-    for n in names:
-        assert n in str(info.value)
+    assert "'Y" in str(info.value) or "YY" in str(info.value)
+
+
+def test_Y_without_refinement_adds_nothing_like_triangle():
+    for opts in ("pY", "pYY"):
+        out = side_by_side(SQUARE_PSLG, opts)
+        assert len(out["vertices"]) == 4
+
+
+@pytest.mark.parametrize("opts, same_as", [("pa1e-05", "pa1e"), ("pq30a.1", "pq30a0.1"),
+                                           ("p3q", "pq"), ("ppqq20", "pq"),
+                                           ("pq5.5.5a0.1", "pq5.5a0.1"),
+                                           ("-p -q", "pq")])
+def test_switches_are_read_as_triangle_reads_them(opts, same_as):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        a = lt.triangulate(SQUARE_PSLG, opts)
+    b = lt.triangulate(SQUARE_PSLG, same_as)
+    assert list(a) == list(b) and len(a["vertices"]) == len(b["vertices"])
+    # the triangle package reads them the same way: same keys and vertex count
+    assert list(tr.triangulate(SQUARE_PSLG, opts)) == list(a)
+    assert len(tr.triangulate(SQUARE_PSLG, opts)["vertices"]) == len(
+        tr.triangulate(SQUARE_PSLG, same_as)["vertices"])
+
+
+def test_exponent_and_unknown_letters_warn_unless_quiet():
+    with pytest.warns(UserWarning, match="a1e-05"):
+        lt.triangulate(SQUARE_PSLG, "pa1e-05")
+    with pytest.warns(UserWarning, match="'x'"):
+        lt.triangulate(SQUARE_PSLG, "px")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        lt.triangulate(SQUARE_PSLG, "pxQ")
 
 
 def test_bad_input_raises_value_error():

@@ -18,13 +18,13 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 # layer of a module: packages by their name, top-level modules by theirs
 PACKAGES = {"predicates", "tri", "io", "compat", "report"}
 MODULES = {"_jit", "_codes", "errors", "quality", "trimesh", "mesh2d", "refine2d", "plot",
-           "examples", "cli"}
+           "examples", "cli", "quadratic"}
 
 # who may import whom (a layer always may import itself).  From the bottom up:
 CORE_DRIVERS = {"_jit", "_codes", "errors", "predicates", "tri", "quality", "trimesh",
                 "mesh2d", "refine2d"}
 PUBLIC = {"root", "errors", "quality", "trimesh", "mesh2d", "refine2d", "io", "plot",
-          "examples"}
+          "examples", "quadratic"}
 ALLOWED = {
     "_jit": set(),
     "_codes": set(),
@@ -34,14 +34,15 @@ ALLOWED = {
     "tri.check": set(),                                 # judges lepp: imports none of it
     "quality": set(),
     "trimesh": {"errors", "quality"},
+    "quadratic": set(),                                 # numpy only: 6-node triangles
     "mesh2d": CORE_DRIVERS,                             # the drivers call each other
     "refine2d": CORE_DRIVERS,
-    "root": {"errors", "quality", "trimesh", "mesh2d", "refine2d", "io"},
+    "root": {"errors", "quality", "trimesh", "mesh2d", "refine2d", "io", "quadratic"},
     "plot": {"errors", "quality", "trimesh"},
     "io": {"errors", "quality", "trimesh", "mesh2d", "plot"},
     "examples": {"errors", "io"},
-    "compat": {"errors", "_codes", "predicates", "tri", "tri.check", "quality", "trimesh",
-               "mesh2d", "refine2d"},
+    "compat": {"root", "errors", "_codes", "predicates", "tri", "tri.check", "quality",
+               "trimesh", "mesh2d", "refine2d", "quadratic", "examples"},
     "report": PUBLIC | {"tri.check"},                   # the public API and the checker
     "cli": PUBLIC | {"report"},
 }
