@@ -1,18 +1,20 @@
 """Fuzz lepp.triangulate for a given number of minutes (not part of the test suite).
 
     python benchmarks/fuzz.py --minutes 5 [--seed 1] [--out tests/regressions]
+    python benchmarks/fuzz.py --cases 10000 --minutes 600 [--seed 1]
 
 Each case is a random PSLG (star polygons with holes and interior segments, point clouds
 with duplicates, grid-snapped rings, segment soups, near-duplicate points a few ulps
 apart, islands inside holes, spikes down to 1e-6 degrees, combs with teeth and gaps
 down to 1e-4 of their height, midpoint-displacement coastlines of up to 256 vertices with
-lakes; scaled by 1e-12..1e12 and
+lakes; scaled by 1e-12..1e12, one case in ten by 1e-300..1e300, and
 shifted up to 1e7 times the scale), meshed as a CDT and with a random refinement option
-set.  A case passes when lepp raises lepp.InputError or returns a mesh that the
+set (min_angle 20..30, sometimes with max_aspect as well, every variant and point rule).  A case passes when lepp raises lepp.InputError or returns a mesh that the
 independent checker accepts (conftest.assert_valid_loose, as the regression runner:
 orientation, conformity, constrained Delaunay, boundary on input segments, kept input
-vertices present; and the angle bound away from exempt triangles for completed
-refinements, and a final Lawson sweep of the refinement that flipped nothing) within
+vertices present; for completed refinements the exemption contract judged by the
+independent checker (conftest.assert_exemptions: every non-exempt triangle meets every
+shape criterion, every exempt one is at a small input angle), and a final Lawson sweep of the refinement that flipped nothing) within
 the time limit.  Any other outcome is written
 as a JSON fixture in the format of tests/regressions/ (marked failing, with the error),
 so that it becomes a named regression test.  Prints the counts and the time.
@@ -33,8 +35,7 @@ sys.path.insert(0, os.path.join(HERE, "..", "tests"))
 sys.path.insert(0, os.path.join(HERE, "..", "src"))
 
 import lepp  # noqa: E402
-from conftest import assert_valid_loose  # noqa: E402
-from lepp.tri.check import check_min_angle  # noqa: E402
+from conftest import assert_exemptions, assert_valid_loose, effective_pslg  # noqa: E402
 
 VARIANTS = ["ordered", "non-ordered", "all-triangles"]
 POINTS = ["midpoint", "centroid"]
@@ -147,7 +148,9 @@ def gen_case(rng):
         a = np.radians(10 ** rng.uniform(-6, 1.3))
         vert = np.array([[0, 0], [2, 0], [2, 1], [1, 1], [1, np.tan(a)]])
         seg = ring_segments(0, 5)
-    scale = 10 ** rng.uniform(-12, 12) if rng.random() < 0.3 else 1.0
+    r = rng.random()
+    scale = 10 ** rng.uniform(-12, 12) if r < 0.3 else 10 ** rng.uniform(-300, 300) \
+        if r < 0.4 else 1.0
     shift = 10 ** rng.uniform(0, 7) * scale if rng.random() < 0.2 else 0.0
     vert = vert * scale + shift
     holes = (np.array(holes) * scale + shift).tolist() if holes else []
@@ -165,7 +168,7 @@ def run_one(vert, seg, holes, opts, limit, loose=False):  # noqa: ARG001
             return "input_error", None
         refined = bool(opts)
         e = opts.get("min_angle")
-        ok_angle = e if (refined and m.complete and opts.get("max_vertices") is None) else None
+        ok_angle = e if (refined and m.complete) else None
         # the checks of the regression runner (tests/conftest.run_regression_case): a
         # valid constrained Delaunay mesh bounded by input segments, every kept input
         # vertex present; the stricter segment-chain walk of assert_valid gives false
@@ -176,8 +179,8 @@ def run_one(vert, seg, holes, opts, limit, loose=False):  # noqa: ARG001
         assert m.report.get("final_flips", 0) == 0, \
             f"the final Lawson sweep flipped {m.report['final_flips']} edges"
         if ok_angle is not None:
-            check_min_angle(m.points, m.triangles, ok_angle,
-                            angle_exempt=m.report.get("small_input_angle_triangles", []))
+            V, S, _ = effective_pslg({k: v for k, v in pslg.items() if len(v)})
+            assert_exemptions(m, V, S, min_angle=ok_angle, max_aspect=opts.get("max_aspect"))
         return "ok", None
     except Timeout:
         return "timeout", f"no result within {limit} s"
@@ -190,6 +193,8 @@ def run_one(vert, seg, holes, opts, limit, loose=False):  # noqa: ARG001
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--minutes", type=float, default=5.0)
+    ap.add_argument("--cases", type=int, default=0, help="stop after this many cases "
+                    "(0: only the time limit)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--limit", type=float, default=60.0, help="seconds per case")
     ap.add_argument("--out", default=os.path.join(HERE, "..", "tests", "regressions"))
@@ -199,12 +204,15 @@ def main():
     t0 = time.time()
     counts = {"ok": 0, "input_error": 0, "fail": 0, "timeout": 0}
     n = 0
-    while time.time() - t0 < 60 * args.minutes:
+    while time.time() - t0 < 60 * args.minutes and not (args.cases and n >= args.cases):
         vert, seg, holes, loose = gen_case(rng)
         runs = [{}]
         e = float(rng.uniform(20, 30))
-        runs.append({"min_angle": e, "variant": VARIANTS[rng.integers(3)],
-                     "point": POINTS[rng.integers(2)], "max_vertices": 20000})
+        ref = {"min_angle": e, "variant": VARIANTS[rng.integers(3)],
+               "point": POINTS[rng.integers(2)], "max_vertices": 20000}
+        if rng.random() < 0.2:
+            ref["max_aspect"] = float(rng.uniform(2.5, 8.0))
+        runs.append(ref)
         for opts in runs:
             n += 1
             status, err = run_one(vert, seg, holes, opts, args.limit, loose)

@@ -1034,8 +1034,8 @@ def check_shape(points, triangles, input_vertices, input_segments, exempt, *,
       input segments through it and the mesh boundary leave a wedge, containing that
       corner, narrower than theta (a small input angle);
     - ``apex_shell``: the triangle's shortest edge joins points on the interiors of two
-      different input segments that share an end vertex and make an angle below 60
-      degrees there.
+      different input segments that meet (at a shared end vertex or where they cross) at
+      an angle below 60 degrees, measured there between the directions to the two points.
 
     Returns {"n_exempt": {cause: count}, "min_angle_non_exempt", "max_aspect_non_exempt"}.
     """
@@ -1116,13 +1116,22 @@ def check_shape(points, triangles, input_vertices, input_segments, exempt, *,
             for j in sw:
                 if i == j:
                     continue
-                shared = set(S[i].tolist()) & set(S[j].tolist())
-                for a in shared:
-                    da = V[S[i][S[i] != a][0]] - V[a]
-                    db = V[S[j][S[j] != a][0]] - V[a]
-                    cosang = (da @ db) / np.sqrt((da @ da) * (db @ db))
-                    if np.arccos(np.clip(cosang, -1, 1)) < np.radians(60.0) * (1 + tol):
-                        ok = True
+                # the point where the two segments meet (a shared end, or a crossing)
+                a0, d0 = V[S[i, 0]], V[S[i, 1]] - V[S[i, 0]]
+                a1, d1 = V[S[j, 0]], V[S[j, 1]] - V[S[j, 0]]
+                den = d0[0] * d1[1] - d0[1] * d1[0]
+                if den == 0:
+                    continue
+                r = a1 - a0
+                s0 = (r[0] * d1[1] - r[1] * d1[0]) / den
+                s1 = (r[0] * d0[1] - r[1] * d0[0]) / den
+                if not (-tol <= s0 <= 1 + tol and -tol <= s1 <= 1 + tol):
+                    continue
+                apex = a0 + s0 * d0
+                du, dw = P[u] - apex, P[w] - apex
+                cosang = (du @ dw) / np.sqrt((du @ du) * (dw @ dw))
+                if np.arccos(np.clip(cosang, -1, 1)) < np.radians(60.0) * (1 + tol):
+                    ok = True
         if not ok:
             wrong.append((t, f"shortest edge {u}-{w} does not join two segments at a small "
                              f"input angle"))

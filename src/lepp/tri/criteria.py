@@ -30,7 +30,8 @@ causes, both at a small input angle:
     theta and every such corner is at a PSLG vertex, inside a wedge narrower than theta.
     No mesh of the domain can make it good.
 ``EXEMPT_APEX_SHELL`` (report cause ``"apex_shell"``): its shortest edge joins Steiner
-    points of two different input segments that share an end vertex and make an angle
+    points of two different input segments that share an end vertex (an input vertex or
+    a vertex where input segments cross) and make an angle
     below 60 degrees there (Shewchuk's rule for Delaunay refinement near small input
     angles, which Triangle uses; below 60 degrees Ruppert-type refinement is no longer
     guaranteed to terminate, and lepp splits segments there on concentric shells).  Such
