@@ -85,8 +85,12 @@ def _star(center, radii, phases):
     angles differ by at most 0.94 pi and the centre is well inside."""
     k = len(radii)
     t = 2 * np.pi * (np.arange(k) + 0.4 * np.asarray(phases)) / k
-    return np.column_stack([center[0] + np.asarray(radii) * np.cos(t),
-                            center[1] + np.asarray(radii) * np.sin(t)])
+    P = np.column_stack([center[0] + np.asarray(radii) * np.cos(t),
+                         center[1] + np.asarray(radii) * np.sin(t)])
+    # stay inside lepp's input range (lepp.options.EXTENT_BITS): a phase of 1e-266
+    # gives a coordinate 1e-266 beside unit ones, an InputError by design
+    P[np.abs(P) < 2.0 ** -100 * np.max(radii)] = 0.0
+    return P
 
 
 def _inradius(poly, c):

@@ -664,28 +664,22 @@ def test_scale_extremes_examples():
         assert canonical(mesh.triangles) == canonical(run(ex).triangles)
 
 
-def test_huge_coordinates_mesh_or_input_error():
-    P = np.array([[0, 0], [1, 0], [0, 1], [0.3, 0.3]]) * 1e160
-    try:
-        mesh = lepp.triangulate(P)
-    except InputError:
-        return
-    assert_valid(mesh, {"vertices": P})
+def test_huge_and_tiny_coordinates_mesh():
+    """Inside the input range whatever the scale (more in test_input_range.py): the
+    same triangles as at unit scale, never an InputError."""
+    P = np.array([[0, 0], [1, 0], [0, 1], [0.3, 0.3]])
+    unit = lepp.triangulate(P)
+    for k in (160, -170, 1000, -1000):
+        mesh = lepp.triangulate(P * 10.0 ** (k / 10 * 10 if abs(k) < 400 else 0) * 2.0 **
+                                (k if abs(k) >= 400 else 0))
+        assert canonical(mesh.triangles) == canonical(unit.triangles)
 
 
-def test_tiny_coordinates_not_called_collinear():
-    P = np.array([[0, 0], [1, 0], [0, 1], [0.3, 0.3]]) * 1e-170
-    try:
-        mesh = lepp.triangulate(P)
-    except InputError as exc:
-        assert "collinear" not in str(exc)
-        return
-    assert len(mesh.triangles) == 3
-
-
-def test_coordinates_too_large_input_error():
-    with pytest.raises(InputError, match="too large"):
-        lepp.triangulate([[0, 0], [1e308, 0], [0, 1e308]])
+def test_extent_that_overflows_meshes():
+    # the x range 0..1e308 and the bounding triangle (32x the extent) overflow unscaled
+    mesh = lepp.triangulate([[0, 0], [1e308, 0], [0, 1e308]])
+    assert len(mesh.triangles) == 1
+    assert np.array_equal(mesh.points, [[0, 0], [1e308, 0], [0, 1e308]])
 
 
 # ---------------------------------------------------------------------------

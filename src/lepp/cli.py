@@ -93,7 +93,8 @@ def cmd_mesh(args):
         min_angle=args.min_angle, max_area=args.max_area, max_vertices=args.max_vertices,
         max_triangles=args.max_triangles, variant=args.variant, point=args.point,
         progress=args.progress if args.progress is not None
-        else (not args.quiet and sys.stderr.isatty()))
+        else (True if (not args.quiet and sys.stderr.isatty() and
+                       (args.min_angle is not None or args.max_area is not None)) else None))
     dt = time.perf_counter() - t0
     if not args.quiet:
         _print_summary(mesh, dt)
@@ -196,9 +197,11 @@ def main(argv=None):
     m.add_argument("--max-area", type=float, default=None)
     m.add_argument("--max-vertices", type=int, default=None)
     m.add_argument("--max-triangles", type=int, default=None)
-    m.add_argument("--variant", default="ordered",
-                   choices=["ordered", "non-ordered", "all-triangles"])
-    m.add_argument("--point", default="midpoint", choices=["midpoint", "centroid"])
+    m.add_argument("--variant", default=None,
+                   choices=["ordered", "non-ordered", "all-triangles"],
+                   help="default: ordered")
+    m.add_argument("--point", default=None, choices=["midpoint", "centroid"],
+                   help="default: midpoint")
     m.add_argument("--plot", help="also write a picture (.svg or .png)")
     m.add_argument("--progress", dest="progress", action="store_true", default=None,
                    help="progress bar on stderr (tqdm if installed; default: when stderr "

@@ -3,10 +3,14 @@
 The Python driver owns capacities; the kernels (lepp.tri) work in place on flat arrays
 and return result codes.
 """
+import math
+
 import numpy as np
 
 from ._codes import OK, CROSSING, FULL
 from .errors import InputError
+from .options import (_as_points, _as_segments, _parse_holes, _few, resolve_options,
+                      input_scale, check_seeds, below_precision)
 from .trimesh import TriMesh
 from .tri.mesh import SUPER, HULL, new_state, grow
 from .tri.delaunay import (build_delaunay, insert_vertices, insertion_order, locate,
@@ -18,92 +22,9 @@ from .tri.constrain import (convex_hull, hull_candidates, insert_segments, flood
 
 _EXTERIOR = 1
 _HOLE = 2
-# Exactness range of the predicates: in-circle determinants multiply four coordinate
-# differences, which must neither overflow nor underflow float64.
-MAX_COORD = 1e60
+# build_cdt's own floor on the extent; triangulate() first scales the input by a power of
+# two (options.input_scale), which brings the extent into [1, 2)
 MIN_EXTENT = 1e-60
-
-
-# --------------------------------------------------------------------------- validation
-def _as_points(vertices):
-    try:
-        xy = np.array(vertices, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"vertices must be an (n, 2) array of numbers: {exc}") from None
-    if xy.ndim != 2 or xy.shape[1] != 2:
-        raise InputError(f"vertices must have shape (n, 2), got {xy.shape}")
-    bad = np.flatnonzero(~np.isfinite(xy).all(axis=1))
-    if bad.size:
-        raise InputError(f"vertices {_few(bad)} are not finite (NaN or inf)", bad)
-    if len(xy) < 3:
-        raise InputError(f"need at least 3 distinct vertices, got {len(xy)} vertices")
-    big = np.abs(xy).max()
-    if big > MAX_COORD:
-        raise InputError(f"coordinates up to {big:.3g} are too large to be meshed exactly "
-                         f"(the exact predicates need |x| <= {MAX_COORD:g}); rescale the input")
-    return xy
-
-
-def _as_segments(segments, n):
-    if segments is None:
-        return np.zeros((0, 2), np.int64)
-    try:
-        raw = np.array(segments)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"segments must be an (s, 2) array of vertex indices: {exc}") from None
-    if raw.size == 0:
-        return np.zeros((0, 2), np.int64)
-    if raw.ndim != 2 or raw.shape[1] != 2:
-        raise InputError(f"segments must have shape (s, 2), got {raw.shape}")
-    if not np.issubdtype(raw.dtype, np.integer):
-        if not np.issubdtype(raw.dtype, np.number) or not np.all(np.isfinite(raw)) or \
-                np.any(raw != np.round(raw)):
-            raise InputError("segments must hold integer vertex indices")
-    seg = raw.astype(np.int64)
-    bad = np.flatnonzero(((seg < 0) | (seg >= n)).any(axis=1))
-    if bad.size:
-        raise InputError(f"segments {_few(bad)} refer to vertices outside 0..{n - 1}", bad)
-    return seg
-
-
-def _parse_holes(holes):
-    """Split `holes` into seed points (h, 2) and rings (list of (k, 2) arrays)."""
-    if holes is None:
-        return np.zeros((0, 2)), []
-    if isinstance(holes, np.ndarray) and holes.dtype != object and holes.ndim == 2:
-        arr = holes.astype(np.float64)
-        if arr.size == 0:
-            return np.zeros((0, 2)), []
-        if arr.shape[1] != 2:
-            raise InputError(f"holes must be (h, 2) seed points, got shape {arr.shape}")
-        bad = np.flatnonzero(~np.isfinite(arr).all(axis=1))
-        if bad.size:
-            raise InputError(f"holes {_few(bad)} are not finite", bad)
-        return arr, []
-    seeds, rings = [], []
-    for i, h in enumerate(holes):
-        try:
-            a = np.array(h, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise InputError(f"hole {i} is neither a point (x, y) nor a ring of points") from None
-        if not np.all(np.isfinite(a)):
-            raise InputError(f"hole {i} is not finite", [i])
-        if a.shape == (2,):
-            seeds.append(a)
-        elif a.ndim == 2 and a.shape[1] == 2 and a.shape[0] >= 3:
-            if np.all(a[0] == a[-1]):
-                a = a[:-1]
-            rings.append(a)
-        else:
-            raise InputError(f"hole {i} has shape {a.shape}: give a seed point (x, y) or a "
-                             "ring of at least 3 points")
-    return (np.array(seeds).reshape(-1, 2), rings)
-
-
-def _few(idx, k=8):
-    idx = list(np.asarray(idx).ravel()[:k + 1])
-    s = ", ".join(str(int(i)) for i in idx[:k])
-    return s + (", ..." if len(idx) > k else "")
 
 
 # --------------------------------------------------------------------------- cleaning
@@ -601,49 +522,256 @@ def to_trimesh(st, complete=True, extra_report=None, trace=None):
 
 
 def triangulate(vertices, segments=None, holes=None, *, regions=None, segment_markers=None,
-                min_angle=None, max_area=None, size=None, max_vertices=None,
-                max_triangles=None, variant="ordered", point="midpoint", criterion="angle",
-                max_aspect=None, trace=False, progress=False, callback=None):
-    """Constrained Delaunay triangulation of a planar straight-line graph.
+                min_angle=None, max_area=None, size=None, max_aspect=None,
+                max_vertices=None, max_triangles=None, variant=None, point=None,
+                criterion=None, trace=None, progress=None, callback=None):
+    """Constrained Delaunay triangulation of a planar straight-line graph, and its
+    LEPP-Delaunay quality refinement (Rivara's algorithms) when a criterion is given.
+
+    Without a criterion the result is the constrained Delaunay triangulation (CDT) of
+    the input.  With one (`min_angle`, `max_aspect`, `max_area`, `size`, or a regional
+    area bound in `regions`) the CDT is refined by Backward-LE-Delaunay improvement:
+    for each bad triangle t, the point chosen at the end of the longest-edge propagation
+    path LEPP(t) is inserted (midpoint of the terminal edge, with boundary treatment, or
+    the centroid of the terminal pair) until t is gone.  A triangle is *bad* if it fails
+    any of the criteria given.
 
     Parameters
     ----------
-    vertices : array_like, float, shape (n, 2)
-    segments : array_like, int, shape (s, 2), optional
-        Input segments (boundary and interior constrained edges) as vertex index pairs.
-        Without segments the convex hull of the vertices is meshed.
+    vertices : array_like of float, shape (n, 2)
+        The input vertices.  They come first in the result, in this order (duplicates
+        are kept there but unreferenced, see ``report["duplicates"]``).
+    segments : array_like of int, shape (s, 2), optional
+        Input segments (boundary and interior constrained edges) as pairs of vertex
+        rows.  Default None: the convex hull of the vertices is meshed.  Segments may
+        cross (they are split at their crossings) and may repeat (dropped, reported).
     holes : array_like, optional
-        Seed points (h, 2) inside holes, or a list whose items are seed points (x, y) or
-        rings (k, 2) bounding holes.
-    regions : array_like, shape (r, 3) or (r, 4), optional
-        Rows (x, y, attribute[, max_area]): a seed point and the attribute given to every
-        triangle of the region around it (bounded by segments).
-    segment_markers : array_like, int, shape (s,), optional
-        Carried onto every mesh edge on the segment (default 1).
+        Seed points, shape (h, 2), each inside a hole (the region around it bounded by
+        segments is removed); or a list whose items are seed points (x, y) or rings,
+        shape (k, 2) with k >= 3, each bounding a hole (its edges become segments).
+        Default None: no holes.
+    regions : array_like of float, shape (r, 3) or (r, 4), optional
+        Rows (x, y, attribute[, max_area]): a seed point, the attribute given to every
+        triangle of the region around it (bounded by segments; the first seed to reach a
+        triangle wins; 0 outside every region), and an area bound for the region's
+        triangles (a regional area bound; 0, negative or inf: none).  Default None.
+    segment_markers : array_like of int, shape (s,), optional
+        A marker per segment, carried onto every mesh edge on it (default 1 for every
+        segment; hole rings get 1).
+    min_angle : float, optional
+        Smallest angle, in degrees, that refinement aims at: a triangle whose smallest
+        angle is below it is bad.  In (0, 34]: up to 30 is the paper's range and is
+        expected to finish (``complete=True``); (30, 34] is allowed but may stop
+        incomplete; above 34 is rejected.  Default None: no angle criterion.
+    max_area : float, optional
+        A triangle with a larger area is bad.  Positive.  Default None.
+    size : callable, optional
+        ``size(x, y) -> h`` with x, y float arrays (triangle centroids): the wanted edge
+        length there; a triangle larger than the equilateral triangle of side h is bad.
+        Re-evaluated on the new triangles until none is too large (up to 30 rounds).
+        Must return positive finite lengths (one per point, or one scalar).
+    max_aspect : float, optional
+        A triangle whose aspect ratio (longest edge / smallest height) is above it is
+        bad.  At least 4/sqrt(3) = 2.309 (the ratio of the 30-60-90 triangle that
+        longest-edge bisection makes).  Together with `min_angle` both apply: a triangle
+        is bad if it fails either.  Default None.
+    max_vertices, max_triangles : int, optional
+        Budgets: refinement stops when the mesh would exceed them and returns the mesh
+        reached, ``complete=False`` with ``report["stopped"] == "budget"`` (the ordered
+        variant then has spent the budget on the worst triangles first).  Default None:
+        no budget (a safety cap of 50 million vertices still applies).
+    variant : {"ordered", "non-ordered", "all-triangles"}, optional
+        The order of the bad triangles (paper sections 6, 5 and 7): worst (smallest
+        angle) first from a priority queue; first in, first out; or in rounds, each
+        inserting the LEPP points of all bad triangles at once.  Default "ordered".
+    point : {"midpoint", "centroid"}, optional
+        The point inserted at a terminal pair: the midpoint of the terminal edge (the
+        paper), or the centroid of the pair's four vertices when their quadrilateral is
+        convex and no angle of the pair exceeds 120 degrees (the terminal-centroid
+        variant).  Default "midpoint".  When the midpoint rule stalls the run finishes
+        with the centroid rule (``report["fallback"]``).
+    criterion : {"angle", "aspect"}, optional
+        How `min_angle` is measured: the smallest angle itself ("angle", default), or
+        the aspect ratio bound 2 cot(min_angle) that it implies ("aspect").
+    trace : bool, optional
+        Record the history of the run in ``mesh.trace`` (see Returns).  Default False.
+    progress : bool, optional
+        A progress bar on stderr (tqdm when installed, else one plain line).  Default
+        False.
+    callback : callable, optional
+        ``callback(info)`` called now and then during refinement with a dict of counts
+        (``vertices``, ``triangles``, ``queued``, ``inserted``, ``seconds``).
+
+    The options `max_vertices`, `max_triangles`, `variant`, `point`, `criterion`, `trace`
+    (True), `progress` (True) and `callback` steer the refinement only: given without a
+    criterion they would do nothing, so that is an InputError naming them.
 
     Returns
     -------
     TriMesh
-        With ``min_angle=None`` the constrained Delaunay triangulation itself.
+        ``points`` float64 (n', 2): the input vertices first, bit-identical and in input
+        order, then the hole-ring points, crossing points and inserted points.
+        ``triangles`` int32 (t, 3), counter-clockwise.  ``neighbors`` int32 (t, 3): the
+        triangle opposite each corner, -1 on the boundary.  ``segments`` int32 (k, 2):
+        the mesh edges on input segments (on the convex hull without segments), with
+        ``segment_markers`` int32 (k,).  ``triangle_attributes`` float64 (t,) with
+        `regions`, else None.  ``complete``: True when every triangle meets every
+        criterion, except the triangles at small input angles that no algorithm can
+        fix (``report["small_input_angle_triangles"]``); always True for a CDT unless
+        precision was lost (``report["below_precision"]``).
+
+        ``report`` (dict).  From cleaning the input, present when non-empty:
+        ``duplicates`` {row: row kept} (exact duplicates merged),
+        ``zero_length_segments`` and ``repeated_segments`` [segment rows] (dropped),
+        ``crossing_vertices`` int (vertices added where segments cross),
+        ``vertices_outside_domain`` [rows] (input vertices left outside, e.g. in holes),
+        ``below_precision`` [vertex ids] (vertices finer than the exact range allows,
+        see Input range: never seen on valid input; ``complete`` is then False).
+        After refinement, always: ``min_angle`` (smallest angle of the mesh, degrees),
+        ``min_angle_outside_small_input_angles`` (the same without the triangles at
+        small input angles), ``inserted`` (points inserted), ``still_bad`` (triangles
+        failing a criterion), ``small_input_angle_triangles`` [triangle ids] (exempt:
+        at an input angle below what the criterion asks), ``targets_given_up``
+        (bad triangles abandoned after 200 insertions or at the resolution floor),
+        ``final_flips`` (flips the closing constrained Lawson sweep needed, normally 0),
+        ``seconds``, ``stopped`` ("done", "budget", "interrupted" (Ctrl-C), or
+        "stalled: ..." with the cause); and when relevant ``fallback`` (the rule that
+        finished a stalled run) and ``bad_triangles`` [triangle ids] (the first 1000
+        still bad).
+
+        ``trace`` (with ``trace=True``), a dict of arrays with one row for the mesh
+        before refinement and then one per insertion (per round for "all-triangles"):
+        ``vertices`` int64 (k,) the number of vertices; ``min_angle`` float64 (k,) the
+        smallest angle (degrees); ``bins`` int64 (k, 3) the number of triangles whose
+        smallest angle lies in [0, 10), [10, 20) and [20, e) degrees, e = min_angle;
+        ``bin_edges`` float64 (4,) = [0, 10, 20, e] (the paper's figures 7 and 8).
+        None without ``trace=True``.
 
     Raises
     ------
     lepp.InputError
-        Input that cannot be meshed; the message names the offending items.
+        (a ValueError) for input that cannot be meshed or options that conflict; the
+        message names what is wrong and where (``exc.items``: the rows concerned):
+        shapes, NaN or inf, indices out of range, fewer than 3 distinct vertices, all
+        vertices collinear, input outside the range below, segments that cannot be
+        split, hole or region seeds outside the domain or on a segment, holes covering
+        everything, options out of range or given without a criterion.
+    Guarantees
+    ----------
+    The result is a valid triangulation of the domain (every triangle counter-clockwise,
+    the neighbours consistent), every input segment is a union of mesh edges, and the
+    mesh is constrained Delaunay.  Every predicate is evaluated exactly (Shewchuk's
+    adaptive orient2d and incircle).  Refinement always terminates (per-target caps,
+    stall detection, a resolution floor: no edge shorter than 2^-36 of the extent is
+    split, and budgets) and never loses the mesh: when it stops early the result is
+    marked ``complete=False`` with the reason in ``report["stopped"]``.
+
+    Input range
+    -----------
+    Every finite input in this range meshes correctly or raises InputError; outside it
+    InputError names the vertices.  The input is first scaled by a power of two 2^s so
+    that its extent E = max(x range, y range) lies in [1, 2) (exact: a power-of-two
+    scale changes no predicate's sign and loses no bit); the result is scaled back
+    exactly.  Scaled, every coordinate must be an integer multiple of 2^-172.  This
+    holds whenever every nonzero coordinate is at least 2^-120 E (7.5e-37 E) in
+    magnitude; nonzero coordinate differences are then at least 2^-172 (scaled).  So
+    huge (1e300) and tiny (1e-300) scales, offsets (1e15 plus unit differences) and
+    extents whose difference overflows (x from -1e308 to 1e308) all mesh.  Why: the
+    exact stages multiply up to four coordinates (incircle is of degree 4 in the
+    coordinate differences, and its last stage works on the raw coordinates, so the
+    distance of a vertex to the coordinate axes counts as a difference).  With every
+    coordinate a multiple of q = 2^-255, every such product is a multiple of q^4 =
+    2^-1020, hence zero or a normal double: nothing underflows and the error-free
+    products are exact; nothing overflows either, since a coordinate is at most 2^54 E.
+    A cluster at 1e-170 beside unit-scale vertices is outside: its products (1e-680)
+    cannot be represented.  The 83 bits between 2^-172 and 2^-255 are left for the
+    inserted points (a midpoint has one bit more than its ends, a centroid of four two;
+    the resolution floor limits the cascade); the mesh is checked at the end, and a
+    vertex that ended finer than 2^-255 is reported in ``report["below_precision"]``
+    with ``complete=False``.  An inserted point whose coordinates, scaled back, would
+    fall into the subnormal range (below 2.2e-308) and lose bits is an InputError
+    (scale such an input up by a power of two).  `max_area`, `size` and regional area
+    bounds are scaled with the input.
     """
-    from .refine2d import check_options
-    check_options(min_angle, max_area, variant, point, criterion, max_vertices,
-                  max_triangles, max_aspect, size)
-    st = build_cdt(vertices, segments, holes, regions, segment_markers)
-    refine_asked = (min_angle is not None or max_area is not None or size is not None
-                    or max_aspect is not None
-                    or (regions is not None and np.asarray(regions).ndim == 2
-                        and np.asarray(regions).shape[1] == 4))
-    if refine_asked:
+    refine, opts = resolve_options(min_angle=min_angle, max_area=max_area, size=size,
+                                   max_aspect=max_aspect, regions=regions,
+                                   variant=variant, point=point, criterion=criterion,
+                                   max_vertices=max_vertices, max_triangles=max_triangles,
+                                   trace=trace, progress=progress, callback=callback)
+    xy = _as_points(vertices)
+    seeds, rings = _parse_holes(holes)
+    s = input_scale(xy, rings)
+    seeds_s = check_seeds(seeds, s, "hole")
+    if regions is not None:
+        regions = _scale_regions(regions, s)
+    if s:
+        xy_s = np.ldexp(xy, s)
+        if holes is not None:
+            holes = [*seeds_s, *(np.ldexp(r, s) for r in rings)]
+        if max_area is not None:
+            max_area = _scale_area(float(max_area), s)
+        if size is not None:
+            size = _scaled_size(size, s)
+    else:
+        xy_s = xy
+    st = build_cdt(xy_s, segments, holes, regions, segment_markers)
+    if refine:
         from .refine2d import refine_state
-        return refine_state(st, min_angle=min_angle, max_area=max_area, size=size,
-                            max_vertices=max_vertices, max_triangles=max_triangles,
-                            variant=variant, point=point, criterion=criterion,
-                            max_aspect=max_aspect, trace=trace, progress=progress,
-                            callback=callback)
-    return to_trimesh(st)
+        mesh = refine_state(st, min_angle=min_angle, max_area=max_area, size=size,
+                            max_aspect=max_aspect, **opts)
+    else:
+        mesh = to_trimesh(st)
+    return _in_input_units(mesh, xy, s)
+
+
+def _scale_area(a, s):
+    """An area bound in the scaled units (clamped to finite positive doubles: below
+    2^-1000 the resolution floor stops refinement first; above the largest double no
+    triangle is bad by its area anyway)."""
+    return float(min(max(math.ldexp(a, 2 * s), 2.0 ** -1000), np.finfo(np.float64).max))
+
+
+def _scaled_size(size, s):
+    def scaled(x, y):
+        h = np.asarray(size(np.ldexp(x, -s), np.ldexp(y, -s)), dtype=np.float64)
+        return np.ldexp(h, s)
+    return scaled
+
+
+def _scale_regions(regions, s):
+    """Region rows with seeds (checked) and area bounds scaled; anything malformed is
+    passed through for build_cdt to name."""
+    try:
+        r = np.array(regions, dtype=np.float64)
+    except (TypeError, ValueError):
+        return regions
+    if r.ndim != 2 or r.shape[1] not in (3, 4) or not len(r) or \
+            not np.all(np.isfinite(r[:, :2])):
+        return regions
+    r[:, :2] = check_seeds(r[:, :2], s, "region")
+    if r.shape[1] == 4 and s:
+        a = r[:, 3]
+        use = np.isfinite(a) & (a > 0)
+        r[use, 3] = [_scale_area(float(v), s) for v in a[use]]
+    return r
+
+
+def _in_input_units(mesh, xy, s):
+    """Scale the mesh back by 2^-s (exact) and put the caller's vertices first,
+    bit-identical; check that every vertex stayed in the exact range."""
+    fine = below_precision(mesh.points)
+    if fine.size:
+        mesh.complete = False
+        mesh.report["below_precision"] = [int(i) for i in fine]
+    if s:
+        pts = np.ldexp(mesh.points, -s)
+        lost = np.flatnonzero((np.ldexp(pts, s) != mesh.points).any(axis=1))
+        if lost.size:
+            raise InputError(
+                f"the mesh has {lost.size} vertices (e.g. {_few(lost)}) whose coordinates "
+                "cannot be represented at the scale of the input: they fall into the "
+                "subnormal range (below 2.2e-308) and would lose bits; scale the input up "
+                "by a power of two", lost)
+        mesh.points = pts
+    mesh.points[:len(xy)] = xy
+    return mesh

@@ -1,6 +1,7 @@
 """Pictures of meshes: an SVG writer with no dependency, and matplotlib (lazily)."""
 import numpy as np
 
+from ._optional import require
 from .quality import min_angles
 
 
@@ -48,9 +49,10 @@ def write_svg(path, points, triangles, segments=None, width=800):
 
 
 def plot(mesh, ax=None, color_by_quality=True):
-    """Draw a TriMesh with matplotlib (imported here: `pip install lepp[plot]`)."""
-    import matplotlib.pyplot as plt
-    from matplotlib.collections import PolyCollection
+    """Draw a TriMesh with matplotlib (imported here; without it an ImportError names the
+    extra: ``pip install 'lepp[plot]'``); returns the axes."""
+    plt = require("matplotlib.pyplot", "lepp.plot")
+    PolyCollection = require("matplotlib.collections", "lepp.plot").PolyCollection
 
     if ax is None:
         _, ax = plt.subplots()

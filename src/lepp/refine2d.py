@@ -11,6 +11,7 @@ import time
 import numpy as np
 
 from .errors import InputError
+from .options import check_options
 from .tri.mesh import SUPER, grow
 from .tri import refine as K
 from .tri.constrain import legalize_all
@@ -18,54 +19,12 @@ from .tri.constrain import legalize_all
 _VARIANTS = {"ordered": 0, "non-ordered": 1, "all-triangles": 2}
 _POINTS = {"midpoint": 0, "centroid": 1}
 _CRITERIA = {"angle": K.ANGLE, "aspect": K.ASPECT}
-MAX_ANGLE = 34.0           # above this the algorithms are not expected to terminate
 PER_TARGET = 200           # insertions spent on one target before it is given up
 SAFETY_VERTICES = 50_000_000
 SHELL_ANGLE = 60.0         # apexes below this get concentric-shell splits
 STALL_ROUNDS = 8           # all-triangles: rounds without a new fewest-bad count
 STALL_WINDOW = 20_000      # queue variants: insertions without a new least work-to-do
                            # (or the mesh size then, if larger) before the safeguard
-
-
-def _number(name, value):
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number, got {value!r}") from None
-    if not np.isfinite(v):
-        raise InputError(f"{name} must be finite, got {value!r}")
-    return v
-
-
-def check_options(min_angle, max_area, variant, point, criterion, max_vertices,
-                  max_triangles, max_aspect, size=None):
-    """Raise InputError on an option that is not understood (before any work)."""
-    if variant not in _VARIANTS:
-        raise InputError(f"variant must be one of {sorted(_VARIANTS)}, got {variant!r}")
-    if point not in _POINTS:
-        raise InputError(f"point must be one of {sorted(_POINTS)}, got {point!r}")
-    if criterion not in _CRITERIA:
-        raise InputError(f"criterion must be one of {sorted(_CRITERIA)}, got {criterion!r}")
-    if min_angle is not None:
-        e = _number("min_angle", min_angle)
-        if not (0.0 < e <= MAX_ANGLE):
-            raise InputError(f"min_angle must be in (0, {MAX_ANGLE}] degrees, got {min_angle}")
-    if max_area is not None:
-        a = _number("max_area", max_area)
-        if not (a > 0.0 and np.isfinite(a)):
-            raise InputError(f"max_area must be a positive number, got {max_area}")
-    if max_aspect is not None and not (_number("max_aspect", max_aspect) >=
-                                       4.0 / math.sqrt(3.0)):
-        raise InputError(f"max_aspect must be at least 4/sqrt(3) = 2.309 (the ratio of the "
-                         f"30-60-90 triangle that longest-edge bisection makes; a smaller "
-                         f"bound cannot be met), got {max_aspect}")
-    for name, val in (("max_vertices", max_vertices), ("max_triangles", max_triangles)):
-        if val is not None:
-            v = _number(name, val)
-            if int(v) != v or v < 1:
-                raise InputError(f"{name} must be a positive integer, got {val!r}")
-    if size is not None and not callable(size):
-        raise InputError(f"size must be a callable size(x, y) -> edge length, got {size!r}")
 
 
 class _Run:

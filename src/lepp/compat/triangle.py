@@ -396,6 +396,7 @@ def _run(pb, xy=None, seg=None, codes=None):
     """lepp.triangulate on the problem, dropping hole and region seeds that lie outside
     the domain (Triangle ignores them) and retrying."""
     from ..mesh2d import triangulate
+    from ..options import regional_areas
 
     xy = pb.xy if xy is None else xy
     seg = pb.seg if seg is None else seg
@@ -404,11 +405,15 @@ def _run(pb, xy=None, seg=None, codes=None):
     regions = pb.regions
     for _ in range(1 + (0 if holes is None else len(holes)) +
                    (0 if regions is None else len(regions))):
+        kw = dict(pb.kw)
+        if not (any(kw.get(k) is not None for k in ("min_angle", "max_area", "size"))
+                or regional_areas(regions)):
+            kw.pop("max_vertices", None)  # S without a criterion: nothing to budget
         try:
             return triangulate(xy, seg, holes if holes is not None and len(holes) else None,
                                regions=regions if regions is not None and len(regions)
                                else None,
-                               segment_markers=codes, **pb.kw)
+                               segment_markers=codes, **kw)
         except InputError as exc:
             msg = str(exc)
             items = exc.items if exc.items is not None else []

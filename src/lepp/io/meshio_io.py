@@ -31,6 +31,7 @@ import os
 
 import numpy as np
 
+from .._optional import require
 from ..errors import InputError
 
 __all__ = ["to_meshio", "from_meshio", "write", "read", "vertex_markers", "known_output"]
@@ -38,13 +39,10 @@ __all__ = ["to_meshio", "from_meshio", "write", "read", "vertex_markers", "known
 _OWN = (".node", ".ele", ".poly", ".svg", ".png", ".pdf")
 
 
-def _meshio():
-    try:
-        import meshio
-    except ImportError:
-        raise InputError("this format needs meshio (pip install lepp[io]); built in: "
-                         ".svg, .node/.ele/.poly, .geojson") from None
-    return meshio
+def _meshio(what="this format"):
+    """meshio, or an ImportError naming the extra (lepp's own formats need nothing:
+    .svg, .node/.ele/.poly, .geojson, .msh)."""
+    return require("meshio", what)
 
 
 # --------------------------------------------------------------------------- tags
@@ -101,7 +99,7 @@ def _tags(mesh):
 # --------------------------------------------------------------------------- to meshio
 def to_meshio(mesh):
     """The TriMesh as a ``meshio.Mesh`` (see the module docstring)."""
-    meshio = _meshio()
+    meshio = _meshio("to_meshio")
     T, S, mk, ttag, stag, field = _tags(mesh)
     pts = np.column_stack([np.asarray(mesh.points, np.float64)[:, :2],
                            np.zeros(len(mesh.points))])
@@ -278,7 +276,8 @@ def from_meshio(m):
         attrs = None  # written by lepp from a mesh without attributes
     mk = np.concatenate(lmark) if lines else None
     P = np.asarray(m.points, np.float64)
-    return TriMesh.from_arrays(P[:, :2], T, S, mk if have_mark or lines else None, attrs)
+    return TriMesh.from_arrays(P[:, :2], T, S, mk if have_mark or lines else None, attrs,
+                               orient="fix")
 
 
 # --------------------------------------------------------------------------- write
@@ -307,13 +306,9 @@ def write(mesh, path, *, gmsh_version="4.1", **kwargs):
         from ..plot import write_svg
         write_svg(path, mesh.points, mesh.triangles, mesh.segments)
     elif ext in (".png", ".pdf"):
-        try:
-            import matplotlib
-            matplotlib.use("Agg")
-            import matplotlib.pyplot as plt
-        except ImportError:
-            raise InputError(f"writing {ext} needs matplotlib (pip install lepp[plot]); "
-                             ".svg needs nothing") from None
+        matplotlib = require("matplotlib", f"writing {ext} (.svg needs nothing)")
+        matplotlib.use("Agg")
+        plt = require("matplotlib.pyplot", f"writing {ext}")
         from ..plot import plot
         fig, ax = plt.subplots(figsize=(8, 8))
         plot(mesh, ax=ax)
@@ -331,13 +326,10 @@ def write(mesh, path, *, gmsh_version="4.1", **kwargs):
             raise InputError(f"gmsh_version must be '4.1' or '2.2', got {gmsh_version!r}")
         _write_msh(mesh, path, str(gmsh_version))
     else:
-        meshio = _meshio()
+        meshio = _meshio(f"writing {ext or path}")
         m = to_meshio(mesh)
         if ext in (".xdmf", ".xmf"):
-            try:
-                import h5py  # noqa: F401  (meshio's XDMF writer needs it)
-            except ImportError:
-                raise InputError("writing .xdmf needs h5py (pip install h5py)") from None
+            require("h5py", "writing .xdmf")  # meshio's XDMF writer needs it
         if not known_output(path):
             raise InputError(f"{path}: unknown mesh format {ext!r}")
         try:
@@ -371,7 +363,7 @@ def read(path):
         return _read_triangle_mesh(stem)
     if not os.path.exists(path):
         raise InputError(f"{path}: no such file")
-    meshio = _meshio()
+    meshio = _meshio(f"reading {ext or path}")
     import contextlib
     import io as _io
 
@@ -409,4 +401,4 @@ def _read_triangle_mesh(stem):
         ta = ta[:, 0]
     else:
         ta = None
-    return TriMesh.from_arrays(node["vertices"], T, seg, mk, ta)
+    return TriMesh.from_arrays(node["vertices"], T, seg, mk, ta, orient="fix")
