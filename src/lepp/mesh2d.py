@@ -10,7 +10,7 @@ import numpy as np
 from ._codes import OK, CROSSING, FULL
 from .errors import InputError
 from .options import (_as_points, _as_segments, _parse_holes, _few, resolve_options,
-                      input_scale, check_seeds, below_precision)
+                      input_scale, check_seeds, below_precision, PREDICATE_BITS)
 from .trimesh import TriMesh
 from .tri.mesh import SUPER, HULL, new_state, grow
 from .tri.delaunay import (build_delaunay, insert_vertices, insertion_order, locate,
@@ -765,7 +765,10 @@ def _in_input_units(mesh, xy, s):
         mesh.report["below_precision"] = [int(i) for i in fine]
     if s:
         pts = np.ldexp(mesh.points, -s)
-        lost = np.flatnonzero((np.ldexp(pts, s) != mesh.points).any(axis=1))
+        # a vertex at least 2^-255 (scaled; else it is below_precision) stays normal
+        # when scaled back unless s > 1022 - 255: only then can a coordinate lose bits
+        lost = (np.flatnonzero((np.ldexp(pts, s) != mesh.points).any(axis=1))
+                if s > 1022 - PREDICATE_BITS else np.zeros(0, np.int64))
         if lost.size:
             raise InputError(
                 f"the mesh has {lost.size} vertices (e.g. {_few(lost)}) whose coordinates "

@@ -251,13 +251,15 @@ def input_scale(xy, rings=()):
     power of two is exact (no bit is lost, no predicate changes sign) as long as nothing
     under- or overflows, which the range guarantees."""
     allp = np.vstack([xy] + [np.asarray(r, np.float64) for r in rings]) if rings else xy
-    big = float(np.abs(allp).max())
+    lo = (allp[:, 0].min(), allp[:, 1].min())       # per column: faster than axis=0
+    hi = (allp[:, 0].max(), allp[:, 1].max())
+    big = float(max(abs(lo[0]), abs(lo[1]), abs(hi[0]), abs(hi[1])))
     if big == 0.0:
         raise InputError("all vertices coincide: nothing to triangulate")
     emax = int(np.frexp(big)[1])
-    p = np.ldexp(allp, -emax)
-    xr = float(p[:, 0].max() - p[:, 0].min())
-    yr = float(p[:, 1].max() - p[:, 1].min())
+    # the ranges of the coordinates scaled by 2^-emax (|.| < 1: no overflow)
+    xr = math.ldexp(float(hi[0]), -emax) - math.ldexp(float(lo[0]), -emax)
+    yr = math.ldexp(float(hi[1]), -emax) - math.ldexp(float(lo[1]), -emax)
     ext = max(xr, yr)
     if ext == 0.0:
         raise InputError("all vertices coincide: nothing to triangulate")
