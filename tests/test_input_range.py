@@ -123,7 +123,9 @@ def test_power_of_two_scales_give_the_unit_mesh(k):
     for kw in ({}, {"min_angle": 30}, {"min_angle": 25, "max_area": 0.05}):
         unit = lepp.triangulate(V, S, holes, **kw)
         area = kw.get("max_area")
-        if area and not 0 < np.ldexp(area, 2 * k) < np.inf:
+        with np.errstate(over="ignore", under="ignore"):
+            scaled_area = np.ldexp(area, 2 * k) if area else None
+        if area and not 0 < scaled_area < np.inf:
             continue                      # the area bound itself is not a double
         kws = dict(kw, max_area=math.ldexp(area, 2 * k)) if area else kw
         big = lepp.triangulate(np.ldexp(V, k), S, [np.ldexp(h, k) for h in holes], **kws)
@@ -198,7 +200,9 @@ def test_every_vertex_collinear(k, line):
     t = np.arange(6.0)
     P = np.ldexp({"diagonal": np.c_[t, 2 * t], "horizontal": np.c_[t, 0 * t + 3],
                   "vertical": np.c_[0 * t - 5, t]}[line], k)
-    for Q in (P, P + math.ldexp(1.0, 20 + k), P * 1e300, P * 1e-300):
+    with np.errstate(over="ignore", under="ignore"):
+        variants = (P, P + math.ldexp(1.0, 20 + k), P * 1e300, P * 1e-300)
+    for Q in variants:
         if not np.all(np.isfinite(Q)) or len(np.unique(Q, axis=0)) < 6:
             continue                    # overflowed, or rounded onto fewer points
         if Q is P or line != "diagonal":  # x 1e300 rounds a slanted line off itself

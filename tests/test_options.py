@@ -231,3 +231,20 @@ def test_from_arrays_accepts_what_triangulate_makes():
     again = TriMesh.from_arrays(m.points, m.triangles, m.segments, m.segment_markers,
                                 neighbors=m.neighbors)
     assert np.array_equal(again.neighbors, m.neighbors)
+
+
+def test_min_angle_with_max_aspect_applies_both():
+    ex = examples.get("square40")
+    m = lepp.triangulate(ex["vertices"], ex["segments"], min_angle=30, max_aspect=3.0)
+    assert m.complete
+    pts = m.points[m.triangles]
+    edges = np.stack([pts[:, 1] - pts[:, 0], pts[:, 2] - pts[:, 1], pts[:, 0] - pts[:, 2]],
+                     axis=1)
+    longest = np.sqrt((edges ** 2).sum(axis=2)).max(axis=1)
+    area2 = np.abs(edges[:, 0, 0] * edges[:, 1, 1] - edges[:, 0, 1] * edges[:, 1, 0])
+    aspect = longest ** 2 / area2                      # longest edge / smallest height
+    assert aspect.max() <= 3.0 * (1 + 1e-12)
+    from lepp.quality import min_angles
+    assert min_angles(m.points, m.triangles).min() >= 30 - 1e-9
+    with pytest.raises(InputError, match="criterion='aspect' with min_angle"):
+        lepp.triangulate(SQ, min_angle=30, max_aspect=3.0, criterion="aspect")

@@ -24,8 +24,6 @@ ANGLES = [20, 25, 28, 30]
 
 
 def load(name):
-    if name == "A":
-        pytest.importorskip("triangle")
     return examples.get(name)
 
 
@@ -63,25 +61,26 @@ def corner_angles(mesh):
 
 
 def check_exempt_are_small_input_angles(mesh, e, n_input):
-    """Every exempt triangle is bad, and each of its corners below the bound is at an
-    input vertex (the apex of a small input angle)."""
-    ex = mesh.report["small_input_angle_triangles"]
-    assert len(set(ex)) == len(ex)
-    if not ex:
-        return
-    ang = corner_angles(mesh)[ex]
-    assert np.all(ang.min(axis=1) < e)
-    small = ang < e - 1e-9
-    verts = mesh.triangles[ex][small]
-    assert np.all(verts < n_input), "an exempt small angle is not at an input vertex"
+    """Every exempt triangle is bad, and its badness is at a small input angle: each of
+    its corners below the bound at an input vertex (cause input_angle), or its shortest
+    edge across the apex of one (cause apex_shell)."""
+    ex = mesh.report["exempt_triangles"]
+    ia = ex["input_angle"]
+    assert len(set(ia)) == len(ia)
+    if ia:
+        ang = corner_angles(mesh)[ia]
+        assert np.all(ang.min(axis=1) < e)
+        small = ang < e - 1e-9
+        verts = mesh.triangles[ia][small]
+        assert np.all(verts < n_input), "an exempt small angle is not at an input vertex"
+    if ex["apex_shell"]:
+        ang = corner_angles(mesh)[ex["apex_shell"]]
+        assert np.all(ang.min(axis=1) < e)
 
 
 # ---------------------------------------------------------------------------
 # the benchmark matrix: every angle x variant x point rule on the benchmark set
 # ---------------------------------------------------------------------------
-
-KNOWN_STALL = ("square400", 30, "all-triangles", "midpoint")
-
 
 @pytest.mark.parametrize("point", POINTS)
 @pytest.mark.parametrize("variant", VARIANTS)
@@ -91,15 +90,6 @@ def test_benchmark_matrix(name, e, variant, point):
     ex = load(name)
     mesh = refine(ex, min_angle=e, variant=variant, point=point)
     rep = mesh.report
-    if (name, e, variant, point) == KNOWN_STALL and rep["stopped"] != "done":
-        # the all-triangles rounds with the midpoint rule are known to stall here: what
-        # comes back must still be a valid mesh, flagged incomplete with a stall reason
-        assert "stalled" in rep["stopped"]
-        assert mesh.complete is False
-        assert rep["still_bad"] > 0
-        assert_valid(mesh, pslg_of(ex), refined=True)
-        pytest.xfail(f"all-triangles + midpoint stalls at 30 degrees on square400 "
-                     f"(min angle {rep['min_angle']:.3f})")
     assert rep["stopped"] == "done", rep["stopped"]
     assert mesh.complete is True
     assert rep["still_bad"] == 0
@@ -428,19 +418,11 @@ def test_criterion_aspect(variant, e):
 
 
 def test_centroid_vs_midpoint_differ_but_both_valid():
-    ex = examples.get("A") if _have_triangle() else examples.get("minimal_polygon")
+    ex = examples.get("A")
     a = refine(ex, min_angle=28, point="midpoint")
     b = refine(ex, min_angle=28, point="centroid")
     assert a.complete and b.complete
     assert not (len(a.points) == len(b.points) and np.array_equal(a.points, b.points))
-
-
-def _have_triangle():
-    try:
-        import triangle  # noqa: F401
-        return True
-    except ImportError:
-        return False
 
 
 def test_refinement_deterministic():

@@ -592,7 +592,9 @@ def triangulate(vertices, segments=None, holes=None, *, regions=None, segment_ma
         with the centroid rule (``report["fallback"]``).
     criterion : {"angle", "aspect"}, optional
         How `min_angle` is measured: the smallest angle itself ("angle", default), or
-        the aspect ratio bound 2 cot(min_angle) that it implies ("aspect").
+        the aspect ratio bound 2 cot(min_angle) that it implies ("aspect": the ratio of
+        the (e, e, 180 - 2e) triangle, the paper's figure 6).  "aspect" together with
+        `max_aspect` is an InputError (two aspect bounds).
     trace : bool, optional
         Record the history of the run in ``mesh.trace`` (see Returns).  Default False.
     progress : bool, optional
@@ -615,10 +617,10 @@ def triangulate(vertices, segments=None, holes=None, *, regions=None, segment_ma
         triangle opposite each corner, -1 on the boundary.  ``segments`` int32 (k, 2):
         the mesh edges on input segments (on the convex hull without segments), with
         ``segment_markers`` int32 (k,).  ``triangle_attributes`` float64 (t,) with
-        `regions`, else None.  ``complete``: True when every triangle meets every
-        criterion, except the triangles at small input angles that no algorithm can
-        fix (``report["small_input_angle_triangles"]``); always True for a CDT unless
-        precision was lost (``report["below_precision"]``).
+        `regions`, else None.  ``complete``: True when every non-exempt triangle meets
+        every criterion (exempt: at a small input angle, ``report["exempt"]``) and the
+        run was not stopped; always True for a CDT unless precision was lost
+        (``report["below_precision"]``).
 
         ``report`` (dict).  From cleaning the input, present when non-empty:
         ``duplicates`` {row: row kept} (exact duplicates merged),
@@ -628,10 +630,14 @@ def triangulate(vertices, segments=None, holes=None, *, regions=None, segment_ma
         ``below_precision`` [vertex ids] (vertices finer than the exact range allows,
         see Input range: never seen on valid input; ``complete`` is then False).
         After refinement, always: ``min_angle`` (smallest angle of the mesh, degrees),
-        ``min_angle_outside_small_input_angles`` (the same without the triangles at
-        small input angles), ``inserted`` (points inserted), ``still_bad`` (triangles
-        failing a criterion), ``small_input_angle_triangles`` [triangle ids] (exempt:
-        at an input angle below what the criterion asks), ``targets_given_up``
+        ``min_angle_non_exempt`` (the same without the exempt triangles),
+        ``inserted`` (points inserted), ``still_bad`` (non-exempt triangles failing a
+        criterion), ``small_input_angle_triangles`` [triangle ids] (all exempt
+        triangles), ``exempt`` {cause: count} and ``exempt_triangles`` {cause:
+        [triangle ids]} by cause: ``"input_angle"`` (a corner inside an input wedge
+        narrower than the criterion allows: no mesh can fix it) and ``"apex_shell"``
+        (across a wedge below 60 degrees near its apex, Shewchuk's rule; see
+        lepp.tri.criteria, the one definition), ``targets_given_up``
         (bad triangles abandoned after 200 insertions or at the resolution floor),
         ``final_flips`` (flips the closing constrained Lawson sweep needed, normally 0),
         ``seconds``, ``stopped`` ("done", "budget", "interrupted" (Ctrl-C), or
