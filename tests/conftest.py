@@ -345,7 +345,8 @@ def run_regression_case(case, combo=None):
                         angle_exempt=rep.get("small_input_angle_triangles", []))
         V, S, _ = effective_pslg({k: case[k] for k in ("vertices", "segments", "holes")
                                   if case.get(k) is not None})
-        assert_exemptions(mesh, V, S, min_angle=exp["min_angle"])
+        assert_exemptions(mesh, V, S, min_angle=exp["min_angle"],
+                          max_aspect=opts.get("max_aspect"))
     return mesh
 
 

@@ -1018,6 +1018,49 @@ def _segments_through(x, input_vertices, input_segments, tol):
     return np.flatnonzero((np.abs(cross) <= tol * L2) & (tpar > tol) & (tpar < 1 - tol))
 
 
+def _hull_boundary_segments(mesh, V, bedges):
+    """Convex-hull edges (a, b) of the input vertices V that bound the mesh: where no
+    input segment encloses the domain, the hull is its boundary and counts as a segment.
+    A hull edge counts when the mesh's boundary edges cover it (their total length on its
+    line equals its length)."""
+    n = len(V)
+    if n < 3:
+        return np.zeros((0, 2), np.int64)
+    order = sorted(range(n), key=lambda i: (V[i, 0], V[i, 1]))
+
+    def cross(o, a, b):
+        return (V[a, 0] - V[o, 0]) * (V[b, 1] - V[o, 1]) - (V[a, 1] - V[o, 1]) * (V[b, 0] - V[o, 0])
+    lower, upper = [], []
+    for i in order:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], i) <= 0:
+            lower.pop()
+        lower.append(i)
+    for i in reversed(order):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], i) <= 0:
+            upper.pop()
+        upper.append(i)
+    ring = lower[:-1] + upper[:-1]
+    P = mesh.P
+    out = []
+    for k in range(len(ring)):
+        a, b = ring[k], ring[(k + 1) % len(ring)]
+        d = V[b] - V[a]
+        L = np.hypot(*d)
+        if L == 0:
+            continue
+        cov = 0.0
+        for (u, w) in bedges:
+            pu, pw = P[u] - V[a], P[w] - V[a]
+            if abs(pu[0] * d[1] - pu[1] * d[0]) <= 1e-9 * L * L and \
+                    abs(pw[0] * d[1] - pw[1] * d[0]) <= 1e-9 * L * L:
+                tu, tw = (pu @ d) / (L * L), (pw @ d) / (L * L)
+                lo, hi = max(0.0, min(tu, tw)), min(1.0, max(tu, tw))
+                cov += max(0.0, hi - lo)
+        if cov >= 1 - 1e-9:
+            out.append((a, b))
+    return np.array(out, np.int64).reshape(-1, 2)
+
+
 def check_shape(points, triangles, input_vertices, input_segments, exempt, *,
                 min_angle=None, max_aspect=None, tol=1e-9):
     """The shape criteria and their exemptions (lepp's definition, derived here on its own
@@ -1035,7 +1078,9 @@ def check_shape(points, triangles, input_vertices, input_segments, exempt, *,
       corner, narrower than theta (a small input angle);
     - ``apex_shell``: the triangle's shortest edge joins points on the interiors of two
       different input segments that meet (at a shared end vertex or where they cross) at
-      an angle below 60 degrees, measured there between the directions to the two points.
+      an angle below 60 degrees, measured there between the directions to the two points
+      (where no segment encloses the domain, the convex-hull edges that bound the mesh
+      count as segments).
 
     Returns {"n_exempt": {cause: count}, "min_angle_non_exempt", "max_aspect_non_exempt"}.
     """
@@ -1086,6 +1131,12 @@ def check_shape(points, triangles, input_vertices, input_segments, exempt, *,
         a, b = int(T[t, k]), int(T[t, (k + 1) % 3])
         bdirs.setdefault(a, []).append(mesh.P[b] - mesh.P[a])
         bdirs.setdefault(b, []).append(mesh.P[a] - mesh.P[b])
+    # where the hull bounds the domain (no enclosing segments), its edges are segments
+    bedges = [(int(T[h // 3, h % 3]), int(T[h // 3, (h % 3 + 1) % 3])) for h in E.boundary]
+    hull = _hull_boundary_segments(mesh, V, bedges) if len(causes.get("apex_shell", [])) \
+        else np.zeros((0, 2), np.int64)
+    if len(hull):
+        S = np.vstack([S, hull])
     P = mesh.P
     ang = mesh.angles
     wrong = []
