@@ -18,31 +18,34 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 # layer of a module: packages by their name, top-level modules by theirs
 PACKAGES = {"predicates", "tri", "io", "compat", "report"}
 MODULES = {"_jit", "_codes", "errors", "quality", "trimesh", "mesh2d", "refine2d", "plot",
-           "examples", "cli", "quadratic"}
+           "examples", "cli", "options", "_optional", "quadratic"}
 
 # who may import whom (a layer always may import itself).  From the bottom up:
 CORE_DRIVERS = {"_jit", "_codes", "errors", "predicates", "tri", "quality", "trimesh",
-                "mesh2d", "refine2d"}
+                "mesh2d", "refine2d", "options"}
 PUBLIC = {"root", "errors", "quality", "trimesh", "mesh2d", "refine2d", "io", "plot",
           "examples", "quadratic"}
 ALLOWED = {
     "_jit": set(),
     "_codes": set(),
     "errors": set(),
+    "_optional": set(),                                 # the optional-import helper
+    "options": {"errors"},                              # input, options and input range
     "predicates": {"_jit"},                             # geometry enters only through it
     "tri": {"_jit", "_codes", "predicates"},            # kernels: no driver, no raise
     "tri.check": set(),                                 # judges lepp: imports none of it
     "quality": set(),
-    "trimesh": {"errors", "quality"},
+    "trimesh": {"errors", "quality", "predicates"},    # from_arrays: exact orientation
     "quadratic": set(),                                 # numpy only: 6-node triangles
     "mesh2d": CORE_DRIVERS,                             # the drivers call each other
     "refine2d": CORE_DRIVERS,
     "root": {"errors", "quality", "trimesh", "mesh2d", "refine2d", "io", "quadratic"},
-    "plot": {"errors", "quality", "trimesh"},
-    "io": {"errors", "quality", "trimesh", "mesh2d", "plot"},
+    "plot": {"errors", "quality", "trimesh", "_optional"},
+    "io": {"errors", "quality", "trimesh", "mesh2d", "plot", "_optional"},
     "examples": {"errors", "io"},
     "compat": {"root", "errors", "_codes", "predicates", "tri", "tri.check", "quality",
-               "trimesh", "mesh2d", "refine2d", "quadratic", "examples"},
+               "trimesh", "mesh2d", "refine2d", "options", "quadratic", "examples",
+               "_optional"},
     "report": PUBLIC | {"tri.check"},                   # the public API and the checker
     "cli": PUBLIC | {"report"},
 }

@@ -30,6 +30,7 @@ def _run(pb, xy=None, seg=None, codes=None):
     """lepp.triangulate on the problem, dropping hole and region seeds that lie outside
     the domain (Triangle ignores them) and retrying."""
     import lepp
+    from ...options import regional_areas
 
     xy = pb.xy if xy is None else xy
     seg = pb.seg if seg is None else seg
@@ -40,7 +41,7 @@ def _run(pb, xy=None, seg=None, codes=None):
                    (0 if regions is None else len(regions))):
         kw = dict(pb.kw)
         if not (any(kw.get(k) is not None for k in ("min_angle", "max_area", "size"))
-                or _regional_areas(regions)):
+                or regional_areas(regions)):
             kw.pop("max_vertices", None)  # S without a criterion: nothing to budget
         try:
             return lepp.triangulate(xy, seg,
@@ -60,15 +61,6 @@ def _run(pb, xy=None, seg=None, codes=None):
                 continue
             raise
     raise InputError("could not mesh the input")  # pragma: no cover
-
-
-def _regional_areas(regions):
-    """Whether region rows carry a positive maximum area (a refinement criterion)."""
-    if regions is None or len(regions) == 0:
-        return False
-    r = np.asarray(regions, np.float64)
-    return r.ndim == 2 and r.shape[1] >= 4 and bool(np.any(np.isfinite(r[:, 3]) &
-                                                          (r[:, 3] > 0)))
 
 
 def _warn(pb, msg):

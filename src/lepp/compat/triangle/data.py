@@ -213,9 +213,10 @@ def get_data(name):
 
 def show_data(name):
     """Plot the sample `name` and show it (matplotlib)."""
-    import matplotlib.pyplot as plt
-
+    from ..._optional import require
     from .plot import plot
+
+    plt = require("matplotlib.pyplot", "lepp.compat.triangle.show_data")
 
     plot(plt.axes(), **get_data(name))
     plt.show()
