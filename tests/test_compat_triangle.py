@@ -337,6 +337,21 @@ def test_output_suppression_switches():
         polygon_area([d["vertices"][:30]]))
 
 
+def test_u_is_triangles_builtin_triunsuitable_as_a_size():
+    """'u': triangles grow with the distance from the origin, sized by Triangle's example
+    test (squared longest edge <= 0.05 r^2 + 0.02), as an area bound in lepp."""
+    d = {"vertices": np.array([[0, 0], [1, 0], [1, 1], [0, 1]]) * 2 + [0.3, 0.2],
+         "segments": SQUARE_PSLG["segments"]}
+    out = side_by_side(d, "pu")
+    P, T = out["vertices"], out["triangles"]
+    cen = P[T].mean(axis=1)
+    h2 = 0.05 * (cen ** 2).sum(axis=1) + 0.02
+    assert np.all(areas(P, T) <= np.sqrt(3) / 4 * h2 * (1 + 1e-9))
+    r = np.hypot(cen[:, 0], cen[:, 1])
+    near, far = r < np.median(r), r >= np.median(r)
+    assert areas(P, T)[near].mean() < areas(P, T)[far].mean()
+
+
 def test_steiner_budget_S():
     out = lt.triangulate(SQUARE_PSLG, "pqa0.001S10Q")
     assert len(out["vertices"]) <= 4 + 10
