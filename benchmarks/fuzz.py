@@ -20,6 +20,7 @@ as a JSON fixture in the format of tests/regressions/ (marked failing, with the 
 so that it becomes a named regression test.  Prints the counts and the time.
 """
 import argparse
+import copy
 import hashlib
 import json
 import os
@@ -157,6 +158,19 @@ def gen_case(rng):
     return vert, seg, holes, kind == 3
 
 
+def _unit_scale(m, vert, holes):
+    vert = np.asarray(vert, np.float64)
+    ext = float(np.max(np.ptp(vert, axis=0))) if len(vert) else 0.0
+    if not (ext > 0 and np.isfinite(ext)) or 2.0 ** -8 <= ext <= 2.0 ** 8:
+        return m, vert, holes
+    k = -int(np.frexp(ext)[1])
+    m = copy.copy(m)
+    m.points = np.ldexp(m.points, k)
+    vert = np.ldexp(vert, k)
+    holes = np.ldexp(np.asarray(holes, np.float64), k).tolist() if len(holes) else holes
+    return m, vert, holes
+
+
 def run_one(vert, seg, holes, opts, limit, loose=False):  # noqa: ARG001
     pslg = {"vertices": vert, "segments": seg, "holes": np.array(holes).reshape(-1, 2)}
     signal.signal(signal.SIGALRM, _alarm)
@@ -166,6 +180,11 @@ def run_one(vert, seg, holes, opts, limit, loose=False):  # noqa: ARG001
             m = lepp.triangulate(vert, seg if len(seg) else None, holes or None, **opts)
         except lepp.InputError:
             return "input_error", None
+        # the checkers compute in floats: judge the mesh and the input scaled by the same
+        # power of two to an extent of about 1 (exact, barring subnormals), so that cases
+        # at 1e-300 or 1e300 are judged like the unit-scale ones
+        m, vert, holes = _unit_scale(m, vert, holes)
+        pslg = {"vertices": vert, "segments": seg, "holes": np.array(holes).reshape(-1, 2)}
         refined = bool(opts)
         e = opts.get("min_angle")
         ok_angle = e if (refined and m.complete) else None

@@ -974,10 +974,12 @@ def _aspect(mesh):
     return l2.max(axis=1) / area2
 
 
-def _wedge_at(P, v, corner_dir, input_vertices, input_segments, boundary_dirs, tol):
-    """Angle (radians) of the wedge at point P[v] that contains direction corner_dir,
-    between consecutive directions of the input segments through P[v] (as an end or in
-    their interior) and of the mesh boundary edges at v; 2 pi when there are none."""
+def _wedge_at(P, v, du, dw, input_vertices, input_segments, boundary_dirs, tol):
+    """Angle (radians) of the wedge at point P[v] that holds the corner from direction du
+    counter-clockwise to dw, between consecutive directions of the input segments through
+    P[v] (as an end or in their interior) and of the mesh boundary edges at v; 2 pi when
+    there are none.  Directions within ``tol`` radians of du or dw count as bounding the
+    corner (a corner edge along a segment)."""
     x = P[v]
     dirs = list(boundary_dirs)
     if len(input_segments):
@@ -987,9 +989,7 @@ def _wedge_at(P, v, corner_dir, input_vertices, input_segments, boundary_dirs, t
         L2 = (d ** 2).sum(1)
         tpar = ((x - a) * d).sum(1) / np.where(L2 > 0, L2, 1.0)
         cross = (x[0] - a[:, 0]) * d[:, 1] - (x[1] - a[:, 1]) * d[:, 0]
-        scale = np.maximum(np.sqrt(L2), 1e-300)
-        on = (np.abs(cross) / scale <= tol * scale) & (tpar >= -tol) & (tpar <= 1 + tol) & \
-            (L2 > 0)
+        on = (np.abs(cross) <= tol * L2) & (tpar >= -tol) & (tpar <= 1 + tol) & (L2 > 0)
         for i in np.flatnonzero(on):
             if tpar[i] > tol:
                 dirs.append(-d[i])
@@ -997,12 +997,23 @@ def _wedge_at(P, v, corner_dir, input_vertices, input_segments, boundary_dirs, t
                 dirs.append(d[i])
     if not dirs:
         return 2 * np.pi
-    ang = np.sort(np.mod(np.arctan2([q[1] for q in dirs], [q[0] for q in dirs]), 2 * np.pi))
-    c = np.mod(np.arctan2(corner_dir[1], corner_dir[0]), 2 * np.pi)
-    k = np.searchsorted(ang, c)
-    lo = ang[k - 1] if k > 0 else ang[-1] - 2 * np.pi
-    hi = ang[k] if k < len(ang) else ang[0] + 2 * np.pi
-    return float(hi - lo) if len(ang) > 1 else 2 * np.pi
+    two = 2 * np.pi
+    au = np.arctan2(du[1], du[0])
+    span = np.mod(np.arctan2(dw[1], dw[0]) - au, two)
+    rel = np.mod(np.arctan2([q[1] for q in dirs], [q[0] for q in dirs]) - au, two)
+    rel = np.where(rel > two - tol, rel - two, rel)      # just clockwise of du: start
+
+    def wedge(starts):
+        before = rel[(rel <= tol) & starts]
+        start = before.max() if before.size else rel.max() - two
+        after = rel[(rel >= span - tol) & (rel > start + tol)]
+        end = after.min() if after.size else start + two
+        return float(end - start)
+    w = wedge(np.ones(len(rel), bool))
+    if span <= tol:
+        # du and dw agree to rounding: a direction along both may bound either side
+        w = min(w, wedge(np.abs(rel) > tol))
+    return w
 
 
 def _segments_through(x, input_vertices, input_segments, tol):
@@ -1149,8 +1160,7 @@ def check_shape(points, triangles, input_vertices, input_segments, exempt, *,
         for k in small:
             v = int(T[t, k])
             u, w = P[T[t, (k + 1) % 3]] - P[v], P[T[t, (k + 2) % 3]] - P[v]
-            bis = u / np.hypot(*u) + w / np.hypot(*w)
-            wa = _wedge_at(P, v, bis, V, S, bdirs.get(v, []), tol)
+            wa = _wedge_at(P, v, u, w, V, S, bdirs.get(v, []), tol)
             if not wa < theta * (1 + tol):
                 wrong.append((t, f"corner at vertex {v} ({np.degrees(ang[t, k]):.6g} deg) in a "
                                  f"wedge of {np.degrees(wa):.6g} deg"))
