@@ -35,7 +35,7 @@ ALLOWED = {
     "tri": {"_jit", "_codes", "predicates"},            # kernels: no driver, no raise
     "tri.check": set(),                                 # judges lepp: imports none of it
     "quality": set(),
-    "trimesh": {"errors", "quality", "predicates"},    # from_arrays: exact orientation
+    "trimesh": {"errors", "quality", "predicates", "quadratic"},  # from_arrays: exact orientation
     "quadratic": set(),                                 # numpy only: 6-node triangles
     "mesh2d": CORE_DRIVERS,                             # the drivers call each other
     "refine2d": CORE_DRIVERS,

@@ -983,3 +983,19 @@ def test_error_messages_list_few_items():
 @pytest.mark.parametrize("case", regression_cases("cdt"))
 def test_regression_fixture(case):
     run_regression_case(case)
+
+
+def test_to_quadratic_native():
+    """TriMesh.to_quadratic: shared midpoint nodes, Triangle's o2 node order."""
+    import lepp
+    sq = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    m = lepp.triangulate(sq, [[0, 1], [1, 2], [2, 3], [3, 0]], min_angle=25)
+    P6, T6 = m.to_quadratic()
+    assert T6.shape == (len(m.triangles), 6)
+    assert np.array_equal(P6[:len(m.points)], m.points)
+    edges = {tuple(sorted(e)) for t in m.triangles for e in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))}
+    assert len(P6) == len(m.points) + len(edges)
+    for t, t6 in zip(m.triangles, T6):
+        for k in range(3):
+            a, b = t[(k + 1) % 3], t[(k + 2) % 3]
+            assert np.allclose(P6[t6[3 + k]], 0.5 * (m.points[a] + m.points[b]))

@@ -138,6 +138,16 @@ class TriMesh:
                    neighbors=nb, triangle_attributes=attrs, report=dict(report or {}))
 
     # ------------------------------------------------------------------ output
+    def to_quadratic(self):
+        """6-node (quadratic) triangles: ``(points6, triangles6)``.
+
+        points6: float64 (n + e, 2), this mesh's points followed by one node at the midpoint
+        of every edge (shared by the two triangles on it); triangles6: int32 (t, 6), corners
+        then the midpoints of the edges opposite corners 0, 1, 2 (the node order of
+        Triangle's ``-o2``).  See :func:`lepp.quadratic.to_quadratic`."""
+        from .quadratic import to_quadratic
+        return to_quadratic(self.points, self.triangles)
+
     def to_meshio(self):
         """This mesh as a ``meshio.Mesh`` (see :func:`lepp.io.to_meshio`; needs meshio)."""
         from .io.meshio_io import to_meshio
