@@ -4,7 +4,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from lepp.tri.constrain import segment_crossings
+from lepp.tri.crossings import segment_crossings
 
 
 def _orient(p, q, r):

@@ -491,7 +491,7 @@ def test_crossing_point_canonical():
     """The rounded crossing of two segments does not depend on their order or
     orientation, an axis-parallel segment gives its coordinate exactly, and the point
     is within rounding of both lines even when they are nearly parallel."""
-    from lepp.tri.constrain import crossing_point
+    from lepp.tri.crossings import crossing_point
     rng = np.random.default_rng(5)
     for _ in range(200):
         xy = rng.uniform(-1, 1, (4, 2))
@@ -528,7 +528,7 @@ def test_crossing_point_canonical():
 def test_crossings_ordered_exactly_along_a_segment():
     """Lines crossing a segment within ulps of one point (some exactly at it): the order
     along the segment is the exact one and only the exactly equal crossings merge."""
-    from lepp.tri.constrain import order_crossings, segment_crossings
+    from lepp.tri.crossings import order_crossings, segment_crossings
     rng = np.random.default_rng(3)
     for trial in range(20):
         V, S, _ = _concurrent_segments(rng, 5)

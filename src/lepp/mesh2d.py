@@ -5,16 +5,34 @@ and return result codes.
 """
 import numpy as np
 
-from ._codes import OK, CROSSING, FULL
+from ._codes import (OK, CROSSING, FULL, SUPER, HULL, NONE, IN_TRIANGLE, ON_EDGE,
+                     ON_VERTEX, OUTSIDE)
 from .errors import InputError
 from .trimesh import TriMesh
-from .tri.mesh import SUPER, HULL, new_state, grow
-from .tri.delaunay import (build_delaunay, insert_vertices, insertion_order, locate,
-                           locate_scan)
-from .tri.constrain import (convex_hull, hull_candidates, insert_segments, flood,
-                            edge_toward, segment_crossings, vertices_on_segments,
-                            order_crossings, find_vertices, legalize_all, outer_triangles,
-                            finish_carving, compact)
+from .tri.mesh import new_state, grow
+from .tri.delaunay import (init_bounding, insert_vertices, insertion_order, locate,
+                           locate_scan, count_inverted)
+from .tri.hull import convex_hull, hull_candidates
+from .tri.crossings import (segment_crossings, vertices_on_segments, order_crossings,
+                            find_vertices)
+from .tri.recover import insert_segments
+from .tri.carve import flood, edge_toward, outer_triangles, finish_carving, compact
+
+# Private hook for the tests (tests/test_kernels.py): when set, every array and scratch
+# buffer of the drivers starts at most this large, so that every FULL path (grow and
+# resume) runs; the meshes must not change.
+INITIAL_CAPACITY = None
+
+
+def initial_capacity(n):
+    """The initial capacity of a buffer that would normally get n entries."""
+    return n if INITIAL_CAPACITY is None else max(1, min(int(n), int(INITIAL_CAPACITY)))
+
+
+def internal_error(what, code):
+    """The exception for a kernel outcome that cannot happen on a consistent mesh."""
+    return RuntimeError(f"lepp internal error: {what} (kernel code {int(code)})")
+
 
 _EXTERIOR = 1
 _HOLE = 2
@@ -197,19 +215,38 @@ class _Engine:
         k = len(pts)
         n_v = len(self.P)
         extra_t = 2 * k + 8
-        self.V = grow(self.V, len(self.V) + 3 * extra_t, -1)
-        self.TW = grow(self.TW, len(self.TW) + 3 * extra_t, -1)
-        self.C = grow(self.C, len(self.C) + 3 * extra_t, 0)
-        self.ALIVE = grow(self.ALIVE, len(self.ALIVE) + extra_t, 0)
+        self.grow_triangles(initial_capacity(self.n_tri + extra_t))
         self.VE = grow(self.VE, n_v + k, -1)
         self.P = grow(self.P, n_v + k, 0.0)
         self.P[n_v:] = pts
         self.dup = grow(self.dup, n_v + k, -1)
         new_ids = np.arange(n_v, n_v + k, dtype=np.int32)
-        self.n_tri, code = insert_vertices(self.P, self.V, self.TW, self.C, self.VE,
-                                           self.ALIVE, new_ids, self.dup, self.n_tri, 0)
-        if code != OK or np.any(self.dup[n_v:] >= 0):
-            raise RuntimeError("lepp internal error: inserting crossing vertices failed")
+        self.insert(new_ids, 0)
+        if np.any(self.dup[n_v:] >= 0):
+            raise RuntimeError("lepp internal error: a crossing vertex duplicates a vertex")
+
+    def grow_triangles(self, need):
+        """Room for at least `need` triangle slots."""
+        if need > len(self.ALIVE):
+            cap = max(need, 2 * len(self.ALIVE))
+            self.V = grow(self.V, 3 * cap, -1)
+            self.TW = grow(self.TW, 3 * cap, -1)
+            self.C = grow(self.C, 3 * cap, 0)
+            self.ALIVE = grow(self.ALIVE, cap, 0)
+
+    def insert(self, ids, start):
+        """Insert the vertices `ids` (walks from half-edge `start`), growing the triangle
+        arrays and resuming where insert_vertices stopped."""
+        i = 0
+        while True:
+            self.n_tri, code, i, start = insert_vertices(self.P, self.V, self.TW, self.C,
+                                                         self.VE, self.ALIVE, ids, self.dup,
+                                                         self.n_tri, start, i)
+            if code == OK:
+                return
+            if code != FULL:
+                raise internal_error("vertex insertion failed", code)
+            self.grow_triangles(self.n_tri + 2 + (len(ids) - i) * 2)
 
 
 def _split_on_vertices(seg, seg_id, rows, eng):
@@ -220,11 +257,13 @@ def _split_on_vertices(seg, seg_id, rows, eng):
     segment that is then cut at a rounded crossing keeps the vertices on it in its chain.
     Returns (seg, seg_id, the rows of the pieces of seg[rows], whether anything changed).
     """
-    count, flat = vertices_on_segments(eng.P, eng.V, eng.TW, eng.VE, seg, rows, SUPER)
+    code, count, flat = vertices_on_segments(eng.P, eng.V, eng.TW, eng.VE, seg, rows, SUPER)
+    if code != OK:
+        raise internal_error("walk along a segment failed", code)
     if not np.any(count > 0):
         return seg, seg_id, rows, False
     off = np.zeros(len(count) + 1, np.int64)
-    np.cumsum(np.maximum(count, 0), out=off[1:])
+    np.cumsum(count, out=off[1:])
     cut = np.flatnonzero(count > 0)
     chains = [[int(seg[rows[k], 0])] + flat[off[k]:off[k + 1]].tolist() +
               [int(seg[rows[k], 1])] for k in cut]
@@ -392,16 +431,14 @@ def build_cdt(vertices, segments=None, holes=None, regions=None, segment_markers
     if not np.all(np.isfinite(corners)) or not np.isfinite(r):
         raise InputError("coordinates too large to be meshed (the bounding triangle "
                          "overflows); rescale the input")
-    n_tri_cap = 2 * n_given + 8
-    P, V, TW, C, VE, ALIVE = new_state(n_given + SUPER, n_tri_cap)
+    P, V, TW, C, VE, ALIVE = new_state(n_given + SUPER, initial_capacity(2 * n_given + 8))
     P[:SUPER] = corners
     P[SUPER:] = xy
     inner = np.arange(SUPER, n_given + SUPER, dtype=np.int32)
     order = inner[insertion_order(xy)]
     dup = np.full(n_given + SUPER, -1, np.int32)
-    n_tri, code = build_delaunay(P, V, TW, C, VE, ALIVE, order, dup)
-    if code != OK:
-        raise RuntimeError(f"lepp internal error: Delaunay construction failed (code {code})")
+    eng = _Engine(P, V, TW, C, VE, ALIVE, dup, int(init_bounding(V, TW, ALIVE, VE)))
+    eng.insert(order, 0)
     # duplicates were found by point location: rep[i] is the vertex kept for vertex i
     rep = np.arange(n_given, dtype=np.int64)
     dmask = dup[SUPER:] >= 0
@@ -423,7 +460,6 @@ def build_cdt(vertices, segments=None, holes=None, regions=None, segment_markers
         report["zero_length_segments"] = [int(i) for i in zero]
     if repeated.size:
         report["repeated_segments"] = [int(i) for i in repeated]
-    eng = _Engine(P, V, TW, C, VE, ALIVE, dup, n_tri)
     xy, seg, seg_id, added = _split_crossings(xy, seg, seg_id, eng)
     P, V, TW, C, VE, ALIVE, dup, n_tri = (eng.P, eng.V, eng.TW, eng.C, eng.VE, eng.ALIVE,
                                           eng.dup, eng.n_tri)
@@ -438,31 +474,29 @@ def build_cdt(vertices, segments=None, holes=None, regions=None, segment_markers
         seg = hseg
         seg_id = np.arange(len(hseg), dtype=np.int64)
         markers = np.ones(len(hseg), np.int32)
-    qcap = 1024
-    qbuf = np.empty(2 * qcap, np.int32)
-    lbuf = np.empty(16 * qcap, np.int32)
-    need_sweep = False
+    qbuf = np.empty(2 * initial_capacity(1024), np.int32)
+    lbuf = np.empty(8 * len(qbuf), np.int32)
 
     def _insert_all(ends, marks, offset):
         """Insert segments ends[k] (+ offset) with markers marks[k]; returns (code, k,
-        info) of the first one that failed, or (OK, len(ends), 0)."""
-        nonlocal qbuf, lbuf, need_sweep
-        k = 0
+        info): OK, or the code of segment k (CROSSING, info the marker crossed)."""
+        nonlocal qbuf, lbuf
+        ST = np.array([0, 0, NONE], np.int64)
         while True:
-            code, k, info, over = insert_segments(P, V, TW, C, VE, ends, marks, k, qbuf,
-                                                  lbuf, offset)
-            need_sweep |= bool(over)
-            if code == FULL:
+            code, info = insert_segments(P, V, TW, C, VE, ends, marks, offset, qbuf, lbuf, ST)
+            if code != FULL:
+                return code, int(ST[0]), info
+            if ST[1] > 0:   # a legalisation left on lbuf[:ST[1]]
+                lbuf = grow(lbuf, 2 * len(lbuf), 0)
+            else:           # a piece crosses more edges than qbuf holds
                 qbuf = np.empty(2 * len(qbuf), np.int32)
-                lbuf = np.empty(2 * len(lbuf), np.int32)
-                continue
-            return code, k, info
+                lbuf = grow(lbuf, max(len(lbuf), 8 * len(qbuf)), 0)
 
     if not no_segments:
         hull_ends = np.stack([hull, np.roll(hull, -1)], axis=1).astype(np.int64)
         code, k, info = _insert_all(hull_ends, np.full(len(hull), HULL, np.int32), 0)
         if code != OK:
-            raise RuntimeError(f"lepp internal error: hull recovery failed ({code})")
+            raise internal_error("hull recovery failed", code)
     code, k, info = _insert_all(np.ascontiguousarray(seg, dtype=np.int64),
                                 np.arange(1, len(seg) + 1, dtype=np.int32), SUPER)
     if code == CROSSING:
@@ -471,9 +505,9 @@ def build_cdt(vertices, segments=None, holes=None, regions=None, segment_markers
                          f"{int(seg_id[j]) if j >= 0 else '(hull)'} and could not be "
                          "split", [int(seg_id[k])])
     if code != OK:
-        raise RuntimeError(f"lepp internal error: segment recovery failed ({code})")
-    if need_sweep:
-        legalize_all(P, V, TW, C, VE, ALIVE, n_tri)
+        raise internal_error("segment recovery failed", code)
+    if count_inverted(P, V, ALIVE, n_tri):
+        raise internal_error("the triangulation has inverted triangles", 0)
 
     # carve: the exterior from the bounding triangle, then holes
     label = np.zeros(n_tri, np.int8)
@@ -483,9 +517,9 @@ def build_cdt(vertices, segments=None, holes=None, regions=None, segment_markers
     hole_tris = []
     for i, (hx, hy) in enumerate(seeds):
         e, where = _locate(P, V, TW, ALIVE, hx, hy, n_tri)
-        if where < 0:
+        if where not in (IN_TRIANGLE, ON_EDGE, ON_VERTEX):
             raise InputError(f"hole {i} at ({hx:g}, {hy:g}) lies outside the domain", [i])
-        if where == 2 or (where == 1 and C[e] > 0):
+        if where == ON_VERTEX or (where == ON_EDGE and C[e] > 0):
             raise InputError(f"hole {i} at ({hx:g}, {hy:g}) lies on a segment or vertex; "
                              "move it inside the hole", [i])
         t = e // 3
@@ -537,7 +571,7 @@ def _label_regions(st):
     for i in range(len(st.regions)):
         e, where = _locate(st.P, st.V, st.TW, st.ALIVE, st.regions[i, 0], st.regions[i, 1],
                            n_tri)
-        if where < 0 or not alive[e // 3]:
+        if where not in (IN_TRIANGLE, ON_EDGE, ON_VERTEX) or not alive[e // 3]:
             raise InputError(f"region {i} seed ({st.regions[i, 0]:g}, {st.regions[i, 1]:g}) "
                              "lies outside the domain", [i])
         rlabel[:] = -1
@@ -549,7 +583,8 @@ def _label_regions(st):
 def _locate(P, V, TW, ALIVE, x, y, n_tri):
     start = 3 * int(np.argmax(ALIVE[:n_tri] != 0))
     e, where = locate(P, V, TW, ALIVE, float(x), float(y), start, n_tri)
-    if where < 0:  # the walk failed, or met a boundary (holes make the domain non-convex)
+    if where not in (IN_TRIANGLE, ON_EDGE, ON_VERTEX):
+        # the walk failed, or met a boundary (holes make the domain non-convex)
         e, where = locate_scan(P, V, ALIVE, float(x), float(y), n_tri)
     return e, where
 

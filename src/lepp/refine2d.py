@@ -12,8 +12,10 @@ import numpy as np
 
 from .errors import InputError
 from .tri.mesh import SUPER, grow
+from . import mesh2d as _drv
 from .tri import refine as K
-from .tri.constrain import legalize_all
+from .tri.delaunay import legalize_all, lawson, count_inverted
+from ._codes import OK, FULL, BUDGET, PAUSE, NONE, LAWSON_STAR
 from .tri.criteria import EXEMPT_CAUSES, SHELL_ANGLE
 
 _VARIANTS = {"ordered": 0, "non-ordered": 1, "all-triangles": 2}
@@ -82,24 +84,25 @@ class _Run:
         # SEGEND[k]: the two end vertices of the segment with marker k
         self.VSEG = np.zeros(len(st.P), np.int32)
         self.SEGEND = st.seg_ends
-        qcap = max(1024, 2 * n_tri)
+        qcap = _drv.initial_capacity(max(1024, 2 * n_tri))
         self.HK = np.empty(qcap)
         self.HT = np.empty(qcap, np.int32)
         self.HS = np.empty(qcap, np.int64)
         self.AT = np.empty(qcap, np.int32)
         self.AS = np.empty(qcap, np.int64)
-        self.CT = np.zeros(16, np.int64)
-        self.CT[0] = n_tri
-        self.CT[1] = st.n_v
-        self.CT[5] = int(st.ALIVE[:n_tri].sum())
+        self.CT = np.zeros(K.N_CT, np.int64)
+        self.CT[K.CUR_T] = NONE
+        self.CT[K.N_TRI] = n_tri
+        self.CT[K.N_V] = st.n_v
+        self.CT[K.N_ALIVE] = int(st.ALIVE[:n_tri].sum())
         self.hist = np.zeros(4, np.int64)
-        tcap = max(1024, 4 * n_tri) if tracing else 1
+        tcap = _drv.initial_capacity(max(1024, 4 * n_tri)) if tracing else 1
         self.TK = np.empty(tcap)
         self.TT = np.empty(tcap, np.int32)
         self.TS = np.empty(tcap, np.int64)
-        self.TR = np.empty((1024 if tracing else 1, 5))
-        self.stack = np.empty(len(st.P) + 16, np.int32)
-        self.starbuf = np.empty(4096, np.int32)
+        self.TR = np.empty((_drv.initial_capacity(1024) if tracing else 1, 5))
+        self.stack = np.empty(_drv.initial_capacity(len(st.P) + 16), np.int32)
+        self.starbuf = np.empty(_drv.initial_capacity(4096), np.int32)
         # resolution floor: no edge shorter than 2^-36 of the domain's extent, nor than
         # 2^-40 of the coordinates' magnitude (some 2^12 ulps), is split
         used = st.P[SUPER: st.n_v]
@@ -109,7 +112,7 @@ class _Run:
 
     def room(self, n_tri_more, n_v_more):
         st = self.st
-        need_t = int(self.CT[0]) + n_tri_more
+        need_t = int(self.CT[K.N_TRI]) + n_tri_more
         if need_t > len(st.ALIVE):
             cap = max(need_t, int(1.5 * len(st.ALIVE)) + 64)
             st.V = grow(st.V, 3 * cap, -1)
@@ -118,38 +121,39 @@ class _Run:
             st.ALIVE = grow(st.ALIVE, cap, 0)
             self.AMAX = grow(self.AMAX, cap, np.inf)
             self.BIN = grow(self.BIN, cap, -1)
-        need_v = int(self.CT[1]) + n_v_more
+        need_v = int(self.CT[K.N_V]) + n_v_more
         if need_v > len(st.P):
             cap = max(need_v, int(1.5 * len(st.P)) + 64)
             st.P = grow(st.P, cap, 0.0)
             st.VE = grow(st.VE, cap, -1)
             self.APEX = grow(self.APEX, cap, 0)
             self.VSEG = grow(self.VSEG, cap, 0)
-            self.stack = np.empty(cap + 16, np.int32)
+        if len(self.stack) < need_v + 16:   # no legalisation is pending on a W_ROOM
+            self.stack = np.empty(max(need_v, len(st.P)) + 16, np.int32)
 
     def grow_queue(self, min_free):
-        if int(self.CT[3]) + min_free > len(self.HK):
-            cap = max(2 * len(self.HK), int(self.CT[3]) + min_free)
+        if int(self.CT[K.Q_SIZE]) + min_free > len(self.HK):
+            cap = max(2 * len(self.HK), int(self.CT[K.Q_SIZE]) + min_free)
             # unroll a FIFO ring into the new array (a heap has head 0: order kept)
-            idx = (int(self.CT[2]) + np.arange(int(self.CT[3]))) % len(self.HK)
+            idx = (int(self.CT[K.Q_HEAD]) + np.arange(int(self.CT[K.Q_SIZE]))) % len(self.HK)
             self.HK = grow(self.HK[idx], cap, 0.0)
             self.HT = grow(self.HT[idx], cap, 0)
             self.HS = grow(self.HS[idx], cap, 0)
-            self.CT[2] = 0
-        if int(self.CT[11]) + min_free > len(self.AT):
-            cap = max(2 * len(self.AT), int(self.CT[11]) + min_free)
-            idx = (int(self.CT[10]) + np.arange(int(self.CT[11]))) % len(self.AT)
+            self.CT[K.Q_HEAD] = 0
+        if int(self.CT[K.A_SIZE]) + min_free > len(self.AT):
+            cap = max(2 * len(self.AT), int(self.CT[K.A_SIZE]) + min_free)
+            idx = (int(self.CT[K.A_HEAD]) + np.arange(int(self.CT[K.A_SIZE]))) % len(self.AT)
             self.AT = grow(self.AT[idx], cap, 0)
             self.AS = grow(self.AS[idx], cap, 0)
-            self.CT[10] = 0
+            self.CT[K.A_HEAD] = 0
 
-    def grow_trace(self):
+    def grow_trace(self, min_free=64):
         if not self.tracing:
             return
-        if int(self.CT[8]) + 2 > len(self.TR):
+        if int(self.CT[K.TR_ROWS]) + 2 > len(self.TR):
             self.TR = grow(self.TR, 2 * len(self.TR), 0.0)
-        if int(self.CT[9]) + 64 > len(self.TK):
-            cap = 2 * len(self.TK)
+        if int(self.CT[K.TH_SIZE]) + min_free > len(self.TK):
+            cap = max(2 * len(self.TK), int(self.CT[K.TH_SIZE]) + min_free)
             self.TK = grow(self.TK, cap, 0.0)
             self.TT = grow(self.TT, cap, 0)
             self.TS = grow(self.TS, cap, 0)
@@ -183,7 +187,7 @@ def _areas(pts):
 def _apply_size(st, run, size):
     """Area bound per triangle from the size function at its centroid (equilateral area
     of the target edge length); returns how many triangles are still too large."""
-    n_tri = int(run.CT[0])
+    n_tri = int(run.CT[K.N_TRI])
     alive = np.flatnonzero(st.ALIVE[:n_tri])
     pts = _corners(st, alive)
     cen = pts.mean(axis=1)
@@ -201,15 +205,17 @@ def _presize(st, run, max_v, max_t):
     """Allocate once for the triangles the area bounds ask for (about 1.6 triangles per
     bound's area at 30 degrees) instead of growing the arrays step by step; the kernel
     still asks for more room if the estimate is short."""
+    if _drv.INITIAL_CAPACITY is not None:
+        return  # the tests' tiny buffers: grow step by step
     n_tri = st.n_tri
     amax = run.AMAX[:n_tri]
     alive = (st.ALIVE[:n_tri] != 0) & np.isfinite(amax) & (amax > 0)
     if not alive.any():
         return
     area = _areas(_corners(st, np.flatnonzero(alive)))
-    est = 1.6 * float(np.sum(area / amax[alive])) + int(run.CT[5])
-    est = min(est, 2.0 * (max_v - int(run.CT[1])) + int(run.CT[5]), float(max_t), 5e7)
-    more_t = int(est) - int(run.CT[0])
+    est = 1.6 * float(np.sum(area / amax[alive])) + int(run.CT[K.N_ALIVE])
+    est = min(est, 2.0 * (max_v - int(run.CT[K.N_V])) + int(run.CT[K.N_ALIVE]), float(max_t), 5e7)
+    more_t = int(est) - int(run.CT[K.N_TRI])
     if more_t > 1024:
         run.room(more_t, more_t // 2)
         run.grow_queue(more_t // 8)
@@ -276,8 +282,8 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
     _presize(st, run, max_v, max_t)
 
     def report_progress():
-        info = {"vertices": int(run.CT[1]) - SUPER, "triangles": int(run.CT[5]),
-                "queued": int(run.CT[3] + run.CT[11]), "inserted": int(run.CT[4]),
+        info = {"vertices": int(run.CT[K.N_V]) - SUPER, "triangles": int(run.CT[K.N_ALIVE]),
+                "queued": int(run.CT[K.Q_SIZE] + run.CT[K.A_SIZE]), "inserted": int(run.CT[K.N_INSERTED]),
                 "seconds": time.perf_counter() - t_start}
         if bar is not None:
             bar(info)
@@ -304,27 +310,29 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
                     # degrees); finish the remaining bad triangles worst first
                     fallback = "ordered+centroid after all-triangles rounds stalled"
                     if tracing:
-                        run.CT[8] = 0
+                        run.CT[K.TR_ROWS] = 0
                     reason = _run_queue(st, run, 0, True, s2b, aspb, ex_rad, e_deg,
                                         max_v, max_t, chunk, report_progress)
                     if tracing:
-                        rows_all.extend(map(tuple, run.TR[: int(run.CT[8])]))
+                        rows_all.extend(map(tuple, run.TR[: int(run.CT[K.TR_ROWS])]))
             if reason is not None or size is None:
                 break
             size_rounds += 1
-            st.n_tri = int(run.CT[0])
+            st.n_tri = int(run.CT[K.N_TRI])
             if _apply_size(st, run, size) == 0 or size_rounds > 30:
                 break
     except KeyboardInterrupt:
         reason = "interrupted"
-    st.n_tri = int(run.CT[0])
-    st.n_v = int(run.CT[1])
+    st.n_tri = int(run.CT[K.N_TRI])
+    st.n_v = int(run.CT[K.N_V])
     if bar is not None:
         bar(None)
     # safety net: a constrained Lawson sweep over the whole mesh.  The incremental flips
     # normally leave nothing to do (final_flips = 0); a fuzz case after a stall did
     # (tests/regressions/refine_not_cdt_after_stall_scale_1e-11.json).
-    final_flips = legalize_all(st.P, st.V, st.TW, st.C, st.VE, st.ALIVE, st.n_tri)
+    final_flips = _legalize_all(st, run)
+    if count_inverted(st.P, st.V, st.ALIVE, st.n_tri):
+        raise _drv.internal_error("refinement left inverted triangles", 0)
 
     # what is still bad, and why
     n_tri = st.n_tri
@@ -346,14 +354,14 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
     rep = {
         "min_angle": float(amin),
         "min_angle_non_exempt": float(ang_ok),
-        "inserted": int(run.CT[4]),
+        "inserted": int(run.CT[K.N_INSERTED]),
         "still_bad": int(nbad),
         "small_input_angle_triangles": [int(alive_ids[t]) for t in exo[:nex]] if nex else [],
         "exempt": {name: int(np.sum(cause[:nex] == code))
                    for code, name in EXEMPT_CAUSES.items()},
         "exempt_triangles": {name: [int(alive_ids[t]) for t in exo[:nex][cause[:nex] == code]]
                              if nex else [] for code, name in EXEMPT_CAUSES.items()},
-        "targets_given_up": int(run.CT[6]),
+        "targets_given_up": int(run.CT[K.N_GIVEN_UP]),
         "final_flips": int(final_flips),
         "seconds": time.perf_counter() - t_start,
     }
@@ -361,7 +369,7 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
         reason = None  # the budget was reached exactly when nothing was left to do
     if reason is None and nbad:
         reason = "stalled: some targets could not be improved"
-    if reason is None and run.CT[6] and nbad:
+    if reason is None and run.CT[K.N_GIVEN_UP] and nbad:
         reason = "stalled"
     rep["stopped"] = reason or "done"
     if fallback:
@@ -371,7 +379,7 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
     trace_out = None
     if tracing:
         if var in (0, 1):
-            rows = run.TR[: int(run.CT[8])]
+            rows = run.TR[: int(run.CT[K.TR_ROWS])]
         else:
             rows = np.array(rows_all, dtype=np.float64).reshape(-1, 5)
         if not hasattr(run, "v0"):  # nothing was refined
@@ -386,9 +394,47 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
                       trace=trace_out)
 
 
+def _legalize_all(st, run):
+    """The final constrained Lawson pass over the whole mesh (delaunay.legalize_all),
+    growing its stack until done; returns the number of flips."""
+    stack = np.empty(_drv.initial_capacity(3 * st.n_tri + 16), np.int32)
+    code, ns, flips = legalize_all(st.P, st.V, st.TW, st.C, st.VE, st.ALIVE, st.n_tri, stack)
+    total = flips
+    while code == FULL:
+        stack = grow(stack, 2 * len(stack), 0)
+        if ns == 0:
+            code, ns, flips = legalize_all(st.P, st.V, st.TW, st.C, st.VE, st.ALIVE,
+                                           st.n_tri, stack)
+        else:
+            code, ns, flips = lawson(st.P, st.V, st.TW, st.C, st.VE, stack, ns, LAWSON_STAR)
+        total += flips
+    if code != OK:
+        raise _drv.internal_error("the final Lawson pass failed", code)
+    return total
+
+
+def _grow_for(run, want):
+    """Grow what the refinement kernel asked for (CT[WANT], CT[WANT_N])."""
+    kind = int(run.CT[K.WANT])
+    n = int(run.CT[K.WANT_N])
+    if kind == K.W_ROOM:
+        run.room(max(n, 1024 if _drv.INITIAL_CAPACITY is None else n),
+                 max(n, 512 if _drv.INITIAL_CAPACITY is None else n))
+    elif kind == K.W_STACK:
+        run.stack = grow(run.stack, max(n, 2 * len(run.stack)), 0)
+    elif kind == K.W_STAR:
+        run.starbuf = np.empty(max(n, 2 * len(run.starbuf)), np.int32)
+    elif kind == K.W_QUEUE:
+        run.grow_queue(n)
+    elif kind == K.W_TRACE:
+        run.grow_trace(n)
+    else:
+        raise _drv.internal_error(f"the refinement kernel asked to grow buffer {kind}", FULL)
+
+
 def _start_trace(st, run, e_deg):
-    n_tri = int(run.CT[0])
-    run.v0 = int(run.CT[1])
+    n_tri = int(run.CT[K.N_TRI])
+    run.v0 = int(run.CT[K.N_V])
     amin, h0, h1, h2 = K.quality_summary(st.P, st.V, st.ALIVE, n_tri, e_deg)
     run.amin0 = amin
     run.hist0 = np.array([h0, h1, h2, 0])
@@ -397,16 +443,18 @@ def _start_trace(st, run, e_deg):
 def _run_queue(st, run, var, centroid, s2b, aspb, ex_rad, e_deg, max_v, max_t, chunk,
                report_progress):
     ordered = var == 0
-    n_tri = int(run.CT[0])
+    n_tri = int(run.CT[K.N_TRI])
     K.fill_queue(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX, run.VSEG, run.SEGEND, run.AMAX, run.HK, run.HT,
                  run.HS, run.AT, run.AS, run.CT, ordered, n_tri, s2b, aspb, ex_rad)
-    while run.CT[7]:
+    while run.CT[K.Q_OVERFLOW]:
         run.grow_queue(max(len(run.HK), len(run.AT)) + 1)
         K.fill_queue(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX, run.VSEG, run.SEGEND, run.AMAX, run.HK, run.HT,
                      run.HS, run.AT, run.AS, run.CT, ordered, n_tri, s2b, aspb, ex_rad)
     if run.tracing:
         if not hasattr(run, "v0"):
             _start_trace(st, run, e_deg)
+        if len(run.TK) < n_tri + 64:   # init_trace pushes every alive triangle
+            run.grow_trace(n_tri + 64)
         K.init_trace(st.P, st.V, st.ALIVE, n_tri, e_deg, run.BIN, run.hist, run.TK, run.TT,
                      run.TS, run.CT)
     best = None
@@ -415,43 +463,30 @@ def _run_queue(st, run, var, centroid, s2b, aspb, ex_rad, e_deg, max_v, max_t, c
                                run.HK, run.HT, run.HS, run.AT, run.AS, run.CT, var, centroid,
                                s2b, aspb,
                                ex_rad, max_v, max_t, PER_TARGET,
-                               chunk if chunk < 20000 else max(chunk, int(run.CT[5])),
+                               chunk if chunk < 20000 else max(chunk, int(run.CT[K.N_ALIVE])),
                                run.stack, run.starbuf,
                                run.BIN, run.hist, run.TK, run.TT, run.TS, run.TR,
                                run.tracing, run.min_len2, e_deg)
-        if code == K.DONE:
+        if code == OK:
             return None
-        if code == K.BUDGET:
+        if code == BUDGET:
             return "budget"
-        if code == K.PAUSE:
+        if code == PAUSE:
             report_progress()
-            n_tri = int(run.CT[0])
-            ins = int(run.CT[4])
+            n_tri = int(run.CT[K.N_TRI])
+            ins = int(run.CT[K.N_INSERTED])
             work = K.progress_measure(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX,
-                                      run.VSEG, run.SEGEND, run.AMAX, int(run.CT[0]), s2b,
+                                      run.VSEG, run.SEGEND, run.AMAX, int(run.CT[K.N_TRI]), s2b,
                                       aspb, ex_rad)
             if best is None or _better(work, best[0]):
-                best = (_best_of(work, best[0] if best else None), ins, int(run.CT[5]))
+                best = (_best_of(work, best[0] if best else None), ins, int(run.CT[K.N_ALIVE]))
             elif ins - best[1] > max(STALL_WINDOW, best[2]):
                 return "stalled: the number of bad triangles stopped decreasing"
             continue
-        # NEED_ROOM
-        run.room(1024, 512)
-        overflow = run.CT[7] != 0
-        run.grow_queue(1024)
-        run.grow_trace()
-        if overflow:
-            n_tri = int(run.CT[0])
-            run.grow_queue(max(len(run.HK), len(run.AT)))
-            K.fill_queue(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX, run.VSEG, run.SEGEND, run.AMAX, run.HK,
-                         run.HT, run.HS, run.AT, run.AS, run.CT, ordered, n_tri, s2b, aspb, ex_rad)
-            if run.tracing:
-                run.grow_trace()
-                K.init_trace(st.P, st.V, st.ALIVE, n_tri, e_deg, run.BIN, run.hist, run.TK,
-                             run.TT, run.TS, run.CT)
-                run.TK = grow(run.TK, max(len(run.TK), 2 * int(run.CT[9]) + 1024), 0.0)
-                run.TT = grow(run.TT, len(run.TK), 0)
-                run.TS = grow(run.TS, len(run.TK), 0)
+        if code == FULL:
+            _grow_for(run, code)
+            continue
+        raise _drv.internal_error("refinement failed", code)
 
 
 def _better(work, best):
@@ -471,7 +506,7 @@ def _run_rounds(st, run, centroid, s2b, aspb, ex_rad, e_deg, max_v, max_t, rows,
     rounds = 0
     best = None
     while True:
-        n_tri = int(run.CT[0])
+        n_tri = int(run.CT[K.N_TRI])
         out = np.empty(n_tri, np.int32)
         exo = np.empty(n_tri, np.int32)
         cause = np.empty(n_tri, np.int8)
@@ -479,7 +514,7 @@ def _run_rounds(st, run, centroid, s2b, aspb, ex_rad, e_deg, max_v, max_t, rows,
                              s2b, aspb, ex_rad, out, exo, cause)
         if nbad == 0:
             return None
-        if run.CT[1] >= max_v or run.CT[5] + 2 > max_t:
+        if run.CT[K.N_V] >= max_v or run.CT[K.N_ALIVE] + 2 > max_t:
             return "budget"
         run.room(2 * nbad + 8, nbad + 8)
         bufs = (np.empty(nbad, np.int64), np.empty(nbad), np.empty(nbad),
@@ -490,13 +525,22 @@ def _run_rounds(st, run, centroid, s2b, aspb, ex_rad, e_deg, max_v, max_t, rows,
             best = (_best_of(work, best[0] if best else None), rounds)
         elif rounds - best[1] > STALL_ROUNDS:
             return "stalled: the number of bad triangles stopped decreasing"
-        done = K.all_triangles_round(st.P, st.V, st.TW, st.C, st.VE, st.ALIVE, run.APEX,
-                                     run.VSEG, run.SEGEND, run.AMAX, run.CT, out, nbad, centroid, max_v, max_t,
-                                     run.stack, *bufs, run.min_len2)
+        K.round_points(st.P, st.V, st.TW, st.C, run.APEX, out, nbad, centroid, *bufs)
+        i, done = 0, 0
+        while True:
+            code, i, d = K.round_insert(st.P, st.V, st.TW, st.C, st.VE, st.ALIVE, run.AMAX,
+                                        run.VSEG, run.CT, nbad, max_v, max_t, run.stack, *bufs,
+                                        run.min_len2, i)
+            done += d
+            if code == OK:
+                break
+            if code != FULL:
+                raise _drv.internal_error("an all-triangles round failed", code)
+            _grow_for(run, code)
         rounds += 1
         if run.tracing:
-            amin, h0, h1, h2 = K.quality_summary(st.P, st.V, st.ALIVE, int(run.CT[0]), e_deg)
-            rows.append((run.CT[1], amin, h0, h1, h2))
+            amin, h0, h1, h2 = K.quality_summary(st.P, st.V, st.ALIVE, int(run.CT[K.N_TRI]), e_deg)
+            rows.append((run.CT[K.N_V], amin, h0, h1, h2))
         report_progress()
         if done == 0:
             return "stalled: no point could be inserted"

@@ -26,10 +26,7 @@ Only this module and topology.py know the slot layout; geometry enters through p
 import numpy as np
 
 from .._jit import njit
-from .._codes import NONE
-
-HULL = -2
-SUPER = 3  # number of bounding-triangle vertices stored before the input vertices
+from .._codes import NONE, HULL, SUPER  # noqa: F401  (HULL, SUPER: named here for the layout)
 
 
 @njit(refcount=False)

@@ -5,12 +5,13 @@ non-ordered (FIFO), all-triangles (rounds: the LEPP points of every bad triangle
 insert that set).  The kernel is resumable: it returns to the Python driver when arrays
 are nearly full, on a budget, or every `chunk` insertions (progress, trace, Ctrl-C).
 
-Counters (int64 array CT), shared with the driver:
-    CT[0] n_tri slots   CT[1] n_vertices   CT[2] queue head   CT[3] queue size
-    CT[4] insertions    CT[5] alive triangles   CT[6] targets given up (per-target cap)
-    CT[7] queue overflow flag   CT[8] trace rows   CT[9] trace heap size
-    CT[10] area queue head   CT[11] area queue size   CT[12] insertions since the last pause
-    CT[13] the last insertion flipped edges at its vertex (a bent constraint)
+Counters and the resumable state live in the int64 array CT, by the named slots below
+(CT[N_TRI], ...).  The kernel returns FULL when an array or buffer is too small, with
+CT[WANT] saying which (W_*) and CT[WANT_N] how many entries it needs; the state of the
+target at hand (CT[CUR_T], CT[CUR_SIG], CT[CUR_TRIES]) and of an unfinished insertion
+(CT[PHASE], CT[PEND_P], CT[PEND_NS]: a legalisation left on `stack`) is kept, so the
+call after the driver grew the buffer goes on exactly where it stopped: the mesh does
+not depend on the capacities.
 """
 import math
 
@@ -18,17 +19,47 @@ import numpy as np
 
 from .._jit import njit
 from ..predicates import orient2d
-from .._codes import OK, FULL
+from .._codes import OK, FULL, FAILED, BUDGET, PAUSE, NONE, LAWSON_STAR
 from .mesh import nxt, prv, find_edge, star_of
 from .topology import split_edge, split_triangle
-from .delaunay import legalize_around, legalize_star
+from .delaunay import legalize_around, legalize_star, lawson
 from .lepp import choose_point
 from .criteria import tri_quality, wedge_angle, badness, EXEMPT_NONE
 
-DONE = 0
-NEED_ROOM = 1
-BUDGET = 2
-PAUSE = 3
+# CT slots
+N_TRI = 0          # triangle slots in use
+N_V = 1            # vertices in use
+Q_HEAD = 2         # shape queue: head (FIFO ring) and size
+Q_SIZE = 3
+N_INSERTED = 4     # insertions
+N_ALIVE = 5        # alive triangles
+N_GIVEN_UP = 6     # targets given up (per-target cap, resolution floor, folding point)
+Q_OVERFLOW = 7     # a queue overflowed in fill_queue (the driver grows it and refills)
+TR_ROWS = 8        # trace rows written
+TH_SIZE = 9        # trace heap size
+A_HEAD = 10        # area queue: head and size
+A_SIZE = 11
+SINCE_PAUSE = 12   # insertions since the last PAUSE
+BENT = 13          # the last insertion bent a constraint and flipped edges at its vertex
+CUR_T = 14         # the target being improved (NONE: pop the next one), its signature,
+CUR_SIG = 15       # and the insertions spent on it
+CUR_TRIES = 16
+PHASE = 17         # PH_*: what is left of the insertion at hand
+PEND_P = 18        # the vertex of that insertion
+PEND_NS = 19       # entries of its star legalisation left on `stack` (0: not started)
+WANT = 20          # after FULL: the buffer to grow (W_*) and the entries it needs
+WANT_N = 21
+N_CT = 24
+
+PH_TARGET = 0      # choose and insert the next point of target CUR_T
+PH_STAR = 1        # legalise the star of PEND_P (a bent constraint)
+PH_AFTER = 2       # queue the triangles around PEND_P, trace, end of one insertion
+
+W_ROOM = 1         # triangle / vertex arrays (and the stack, n_vertices + 16)
+W_STACK = 2        # the Lawson stack: grow it keeping stack[:CT[PEND_NS]]
+W_STAR = 3         # the star buffer
+W_QUEUE = 4        # free entries in both queues
+W_TRACE = 5        # trace rows and trace heap
 
 
 @njit(refcount=False)
@@ -97,30 +128,30 @@ def enqueue(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, order
     if not bad:
         return
     if key >= 2.0:
-        size = CT[11]
+        size = CT[A_SIZE]
         cap = AT.shape[0]
         if size >= cap:
-            CT[7] = 1
+            CT[Q_OVERFLOW] = 1
             return
-        slot = (CT[10] + size) % cap
+        slot = (CT[A_HEAD] + size) % cap
         AT[slot] = t
         AS[slot] = signature(V, t)
-        CT[11] = size + 1
+        CT[A_SIZE] = size + 1
         return
-    head = CT[2]
-    size = CT[3]
+    head = CT[Q_HEAD]
+    size = CT[Q_SIZE]
     cap = HK.shape[0]
     if size >= cap:
-        CT[7] = 1
+        CT[Q_OVERFLOW] = 1
         return
     if ordered:
-        CT[3] = _heap_push(HK, HT, HS, size, key, t, signature(V, t))
+        CT[Q_SIZE] = _heap_push(HK, HT, HS, size, key, t, signature(V, t))
     else:
         slot = (head + size) % cap
         HK[slot] = key
         HT[slot] = t
         HS[slot] = signature(V, t)
-        CT[3] = size + 1
+        CT[Q_SIZE] = size + 1
 
 
 @njit(refcount=False)
@@ -157,12 +188,20 @@ def insertion_valid(P, V, TW, mode, e, px, py):
 
 @njit(refcount=False)
 def insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, mode, e, px, py, stack):
-    """Insert (px, py) by splitting edge e (mode 0) or triangle e // 3 (mode 1)."""
-    n_tri = CT[0]
-    p = CT[1]
+    """Insert (px, py) by splitting edge e (mode 0) or triangle e // 3 (mode 1), with the
+    Lawson flips of the edges opposite it (legalize_around; the caller guarantees room
+    for two triangles, one vertex and a stack of n_vertices + 16).
+
+    Returns (p, bent, code): the new vertex; bent when the point is off the line of the
+    constrained or boundary edge it splits (its star must then be legalised as well:
+    legalize_star); code OK, or FAILED if the stack overflowed (cannot happen with that
+    room)."""
+    n_tri = CT[N_TRI]
+    p = CT[N_V]
     P[p, 0] = px
     P[p, 1] = py
-    CT[1] = p + 1
+    CT[N_V] = p + 1
+    bent = False
     if mode == 1:
         t = e // 3
         split_triangle(V, TW, C, VE, ALIVE, t, n_tri, n_tri + 1, p)
@@ -171,9 +210,9 @@ def insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, mode, e, px, py, stac
         stack[0] = 3 * t
         stack[1] = 3 * n_tri
         stack[2] = 3 * (n_tri + 1)
-        legalize_around(P, V, TW, C, VE, p, stack, 3)
-        CT[0] = n_tri + 2
-        CT[5] += 2
+        code, flips = legalize_around(P, V, TW, C, VE, p, stack, 3)
+        CT[N_TRI] = n_tri + 2
+        CT[N_ALIVE] += 2
     else:
         t0 = e // 3
         f = TW[e]
@@ -193,19 +232,33 @@ def insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, mode, e, px, py, stac
             stack[2] = 3 * (f // 3)
             stack[3] = 3 * (n_tri + 1)
             ns = 4
-            CT[0] = n_tri + 2
-            CT[5] += 2
+            CT[N_TRI] = n_tri + 2
+            CT[N_ALIVE] += 2
         else:
-            CT[0] = n_tri + 1
-            CT[5] += 1
-        legalize_around(P, V, TW, C, VE, p, stack, ns)
-        if bent:
-            # edges at p may be illegal too; the triangles these flips make reach one
-            # triangle beyond p's star, so the kernel queues those as well (CT[13])
-            if legalize_star(P, V, TW, C, VE, p, stack) > 0:
-                CT[13] = 1
-    CT[4] += 1
-    return p
+            CT[N_TRI] = n_tri + 1
+            CT[N_ALIVE] += 1
+        code, flips = legalize_around(P, V, TW, C, VE, p, stack, ns)
+    return p, bent, (OK if code == OK else FAILED)
+
+
+@njit(refcount=False)
+def finish_star(P, V, TW, C, VE, CT, stack):
+    """Phase PH_STAR: legalise the star of CT[PEND_P] (started, or continued from
+    stack[:CT[PEND_NS]]).  Flips set CT[BENT]: the triangles they make reach one
+    triangle beyond p's star, which the queue step then visits too.  Returns OK, FULL
+    (CT[WANT] = W_STACK: grow the stack keeping stack[:CT[PEND_NS]]) or FAILED."""
+    p = CT[PEND_P]
+    if CT[PEND_NS] == 0:
+        code, ns, flips = legalize_star(P, V, TW, C, VE, p, stack)
+    else:
+        code, ns, flips = lawson(P, V, TW, C, VE, stack, CT[PEND_NS], LAWSON_STAR)
+    if flips > 0:
+        CT[BENT] = 1
+    CT[PEND_NS] = ns
+    if code == FULL:
+        CT[WANT] = W_STACK
+        CT[WANT_N] = 2 * stack.shape[0]
+    return code
 
 
 @njit(refcount=False)
@@ -223,22 +276,48 @@ def angle_bin(P, V, t, e_deg):
 
 
 @njit(refcount=False)
-def _after_insert(P, V, TW, C, VE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, s2b, aspb,
-                  ex_rad, p, starbuf, BIN, hist, e_deg, TK, TT, TS, tracing):
+def _star_for_queue(V, TW, VE, CT, p, starbuf):
+    """The triangles to queue after inserting p: its star and, after a bent constraint
+    (CT[BENT]), the triangles across the star's outer edges.  Returns their count, or
+    -1 when starbuf is too small (nothing changed)."""
     ns = star_of(V, TW, VE, p, starbuf)
-    if CT[13] != 0:
-        # the insertion bent a constraint and flipped edges at p: the triangles across
-        # the star's outer edges may be new as well
-        CT[13] = 0
+    if ns == starbuf.shape[0]:
+        return -1
+    if CT[BENT] != 0:
         m = ns
         for i in range(m):
             t = starbuf[i]
             for k in range(3):
                 if V[3 * t + k] == p:
                     g = TW[3 * t + (k + 1) % 3]
-                    if g >= 0 and ns < starbuf.shape[0]:
+                    if g >= 0:
+                        if ns >= starbuf.shape[0]:
+                            return -1
                         starbuf[ns] = g // 3
                         ns += 1
+    return ns
+
+
+@njit(refcount=False)
+def _after_insert(P, V, TW, C, VE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, s2b, aspb,
+                  ex_rad, p, starbuf, BIN, hist, e_deg, TK, TT, TS, tracing, tr_cap):
+    """Phase PH_AFTER: queue the bad triangles around p and update the trace bins.
+    Returns OK, or FULL with CT[WANT] (nothing changed) when starbuf, a queue or the
+    trace lacks room for them."""
+    ns = _star_for_queue(V, TW, VE, CT, p, starbuf)
+    if ns < 0:
+        CT[WANT] = W_STAR
+        CT[WANT_N] = 2 * starbuf.shape[0]
+        return FULL
+    if CT[Q_SIZE] + ns > HK.shape[0] or CT[A_SIZE] + ns > AT.shape[0]:
+        CT[WANT] = W_QUEUE
+        CT[WANT_N] = ns
+        return FULL
+    if tracing and (CT[TR_ROWS] + 1 > tr_cap or CT[TH_SIZE] + ns > TK.shape[0]):
+        CT[WANT] = W_TRACE
+        CT[WANT_N] = ns
+        return FULL
+    CT[BENT] = 0
     for i in range(ns):
         t = starbuf[i]
         enqueue(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, t, s2b, aspb,
@@ -250,20 +329,18 @@ def _after_insert(P, V, TW, C, VE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS,
                 hist[b] -= 1
             BIN[t] = nb
             hist[nb] += 1
-            if CT[9] < TK.shape[0]:
-                CT[9] = _heap_push(TK, TT, TS, CT[9], ang, t, signature(V, t))
-            else:
-                CT[7] = 1
+            CT[TH_SIZE] = _heap_push(TK, TT, TS, CT[TH_SIZE], ang, t, signature(V, t))
+    return OK
 
 
 @njit(refcount=False)
 def trace_min(V, ALIVE, TK, TT, TS, CT):
     """Current smallest angle: the top of the trace heap after dropping stale entries."""
-    while CT[9] > 0:
+    while CT[TH_SIZE] > 0:
         t = TT[0]
         if ALIVE[t] != 0 and TS[0] == signature(V, t):
             return TK[0]
-        _, _, _, CT[9] = _heap_pop(TK, TT, TS, CT[9])
+        _, _, _, CT[TH_SIZE] = _heap_pop(TK, TT, TS, CT[TH_SIZE])
     return 90.0
 
 
@@ -283,92 +360,99 @@ def refine_kernel(P, V, TW, C, VE, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, 
                   BIN, hist, TK, TT, TS, TR, tracing, min_len2, e_deg):
     """Run the ordered (variant 0) or non-ordered (variant 1) algorithm until done.
 
-    Returns DONE, NEED_ROOM (grow arrays, then call again), BUDGET or PAUSE.
+    Returns OK (no target left), FULL (CT[WANT]: grow that buffer, then call again; the
+    run goes on exactly where it stopped), BUDGET, PAUSE, or FAILED (an internal
+    inconsistency).  Backward-LE-Delaunay-Improvement(t) of target CT[CUR_T]: insert the
+    point of LEPP(t) until t is gone, the per-target cap or a budget is reached.
     """
     ordered = variant == 0
-    cap_t = ALIVE.shape[0]
-    cap_v = P.shape[0]
-    while CT[3] > 0 or CT[11] > 0:
-        if CT[7] != 0:
-            return NEED_ROOM
-        if CT[1] >= max_v or CT[5] + 2 > max_t:
-            return BUDGET
-        if CT[12] >= chunk:
-            CT[12] = 0
-            return PAUSE
-        # pop the next target: the shape queue first, then the area queue
-        from_area = CT[3] == 0
-        if from_area:
-            # last in, first out: the triangles just made, next to the last insertion
-            # (memory locality: a FIFO here walks the whole mesh and misses the cache)
-            CT[11] -= 1
-            last = (CT[10] + CT[11]) % AT.shape[0]
-            t = AT[last]
-            sig = AS[last]
-        elif ordered:
-            t, sig, key, CT[3] = _heap_pop(HK, HT, HS, CT[3])
-        else:
-            head = CT[2]
-            t = HT[head]
-            sig = HS[head]
-            key = HK[head]
-            CT[2] = (head + 1) % HK.shape[0]
-            CT[3] -= 1
-        if ALIVE[t] == 0 or signature(V, t) != sig:
-            continue
-        bad, key2, ex = badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, s2b, aspb, ex_rad)
-        if not bad:
-            continue
-        # Backward-LE-Delaunay-Improvement(t)
-        tries = 0
-        while True:
-            if CT[0] + 2 > cap_t or CT[1] + 1 > cap_v or CT[3] + 64 > HK.shape[0] or \
-                    CT[11] + 64 > AT.shape[0] or \
-                    (tracing and (CT[8] + 1 > TR.shape[0] or CT[9] + 64 > TK.shape[0])):
-                # put the target back and ask for room
-                if from_area:
-                    last = (CT[10] + CT[11]) % AT.shape[0]
-                    AT[last] = t
-                    AS[last] = sig
-                    CT[11] += 1
-                elif ordered:
-                    CT[3] = _heap_push(HK, HT, HS, CT[3], key2, t, sig)
-                else:
-                    head = (CT[2] - 1) % HK.shape[0]
-                    CT[2] = head
-                    HK[head] = key2
-                    HT[head] = t
-                    HS[head] = sig
-                    CT[3] += 1
-                return NEED_ROOM
+    while True:
+        if CT[CUR_T] == NONE:
+            if CT[Q_SIZE] == 0 and CT[A_SIZE] == 0:
+                return OK
+            if CT[Q_OVERFLOW] != 0:
+                return FAILED
+            if CT[N_V] >= max_v or CT[N_ALIVE] + 2 > max_t:
+                return BUDGET
+            if CT[SINCE_PAUSE] >= chunk:
+                CT[SINCE_PAUSE] = 0
+                return PAUSE
+            # pop the next target: the shape queue first, then the area queue
+            if CT[Q_SIZE] == 0:
+                # last in, first out: the triangles just made, next to the last insertion
+                # (memory locality: a FIFO here walks the whole mesh and misses the cache)
+                CT[A_SIZE] -= 1
+                last = (CT[A_HEAD] + CT[A_SIZE]) % AT.shape[0]
+                t = AT[last]
+                sig = AS[last]
+            elif ordered:
+                t, sig, key, CT[Q_SIZE] = _heap_pop(HK, HT, HS, CT[Q_SIZE])
+            else:
+                head = CT[Q_HEAD]
+                t = HT[head]
+                sig = HS[head]
+                CT[Q_HEAD] = (head + 1) % HK.shape[0]
+                CT[Q_SIZE] -= 1
+            if ALIVE[t] == 0 or signature(V, t) != sig:
+                continue
+            bad, key2, ex = badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, s2b, aspb, ex_rad)
+            if not bad:
+                continue
+            CT[CUR_T] = t
+            CT[CUR_SIG] = sig
+            CT[CUR_TRIES] = 0
+            CT[PHASE] = PH_TARGET
+        t = CT[CUR_T]
+        if CT[PHASE] == PH_TARGET:
+            if CT[N_TRI] + 2 > ALIVE.shape[0] or CT[N_V] + 1 > P.shape[0] or \
+                    CT[N_V] + 16 > stack.shape[0]:
+                CT[WANT] = W_ROOM
+                CT[WANT_N] = 2
+                return FULL
             mode, e, px, py = choose_point(P, V, TW, C, APEX, t, centroid)
             if _too_short(P, V, e, min_len2) or not insertion_valid(P, V, TW, mode, e, px, py):
                 # the cascade reached the resolution floor, or the rounded point would
                 # fold the mesh: give this target up (reported)
-                CT[6] += 1
-                break
-            p = insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, mode, e, px, py, stack)
-            _after_insert(P, V, TW, C, VE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered,
-                          s2b, aspb, ex_rad, p, starbuf, BIN, hist, e_deg, TK, TT, TS,
-                          tracing)
-            if tracing:
-                r = CT[8]
-                TR[r, 0] = CT[1]
-                TR[r, 1] = trace_min(V, ALIVE, TK, TT, TS, CT)
-                TR[r, 2] = hist[0]
-                TR[r, 3] = hist[1]
-                TR[r, 4] = hist[2]
-                CT[8] = r + 1
-            CT[12] += 1
-            tries += 1
-            if signature(V, t) != sig:
-                break
-            if tries >= per_target:
-                CT[6] += 1
-                break
-            if CT[1] >= max_v or CT[5] + 2 > max_t:
-                break
-    return DONE
+                CT[N_GIVEN_UP] += 1
+                CT[CUR_T] = NONE
+                continue
+            p, bent, code = insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, mode, e,
+                                           px, py, stack)
+            if code != OK:
+                return FAILED
+            CT[PEND_P] = p
+            CT[PEND_NS] = 0
+            CT[PHASE] = PH_STAR if bent else PH_AFTER
+        if CT[PHASE] == PH_STAR:
+            code = finish_star(P, V, TW, C, VE, CT, stack)
+            if code != OK:
+                return code
+            CT[PHASE] = PH_AFTER
+        # PH_AFTER
+        code = _after_insert(P, V, TW, C, VE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT,
+                             ordered, s2b, aspb, ex_rad, CT[PEND_P], starbuf, BIN, hist, e_deg,
+                             TK, TT, TS, tracing, TR.shape[0])
+        if code != OK:
+            return code
+        CT[N_INSERTED] += 1
+        if tracing:
+            r = CT[TR_ROWS]
+            TR[r, 0] = CT[N_V]
+            TR[r, 1] = trace_min(V, ALIVE, TK, TT, TS, CT)
+            TR[r, 2] = hist[0]
+            TR[r, 3] = hist[1]
+            TR[r, 4] = hist[2]
+            CT[TR_ROWS] = r + 1
+        CT[SINCE_PAUSE] += 1
+        CT[CUR_TRIES] += 1
+        CT[PHASE] = PH_TARGET
+        if signature(V, t) != CT[CUR_SIG]:
+            CT[CUR_T] = NONE
+        elif CT[CUR_TRIES] >= per_target:
+            CT[N_GIVEN_UP] += 1
+            CT[CUR_T] = NONE
+        elif CT[N_V] >= max_v or CT[N_ALIVE] + 2 > max_t:
+            CT[CUR_T] = NONE
 
 
 @njit(refcount=False)
@@ -393,11 +477,9 @@ def scan_bad(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, n_tri, s2b, aspb, ex_
 
 
 @njit(refcount=False)
-def all_triangles_round(P, V, TW, C, VE, ALIVE, APEX, VSEG, SEGEND, AMAX, CT, bad, nbad, centroid,
-                        max_v, max_t, stack, MODE, PX, PY, EU, EW, EZ, min_len2):
-    """All-triangles variant (paper sec. 7), one round: the LEPP point of every bad
-    triangle first, then their insertion (a point whose edge or triangle is gone already
-    -- the same terminal edge found twice -- is skipped).  Returns the points inserted."""
+def round_points(P, V, TW, C, APEX, bad, nbad, centroid, MODE, PX, PY, EU, EW, EZ):
+    """All-triangles variant (paper sec. 7), first half of a round: the LEPP point of
+    every bad triangle, remembered by the vertices of its edge (slots change)."""
     for i in range(nbad):
         t = bad[i]
         mode, e, px, py = choose_point(P, V, TW, C, APEX, t, centroid)
@@ -407,33 +489,63 @@ def all_triangles_round(P, V, TW, C, VE, ALIVE, APEX, VSEG, SEGEND, AMAX, CT, ba
         EU[i] = V[e]
         EW[i] = V[nxt(e)]
         EZ[i] = V[prv(e)]
+
+
+@njit(refcount=False)
+def round_insert(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, nbad, max_v, max_t, stack, MODE, PX,
+                 PY, EU, EW, EZ, min_len2, i0):
+    """Second half of a round: insert the points i0, i0 + 1, ... (a point whose edge or
+    triangle is gone already -- the same terminal edge found twice -- is skipped).  The
+    driver makes room for every point first.  Returns (code, i, done): OK with the
+    points inserted; FULL (CT[WANT] = W_STACK) when the star legalisation of point i ran
+    out of stack (grow it keeping stack[:CT[PEND_NS]], call again with i0 = i: the
+    legalisation is finished first); FAILED."""
     done = 0
-    for i in range(nbad):
-        if CT[1] >= max_v or CT[5] + 2 > max_t:
+    i = i0
+    if CT[PHASE] == PH_STAR:
+        code = finish_star(P, V, TW, C, VE, CT, stack)
+        if code != OK:
+            return code, i, done
+        CT[PHASE] = PH_TARGET
+        i += 1
+    while i < nbad:
+        if CT[N_V] >= max_v or CT[N_ALIVE] + 2 > max_t:
             break
         h = find_edge(V, TW, VE, EU[i], EW[i])
-        if h < 0 or ALIVE[h // 3] == 0:
-            continue
-        if MODE[i] == 1 and V[prv(h)] != EZ[i]:
+        if h < 0 or ALIVE[h // 3] == 0 or (MODE[i] == 1 and V[prv(h)] != EZ[i]):
+            i += 1
             continue
         if _too_short(P, V, h, min_len2) or \
                 not insertion_valid(P, V, TW, MODE[i], h, PX[i], PY[i]):
-            CT[6] += 1
+            CT[N_GIVEN_UP] += 1
+            i += 1
             continue
-        insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, MODE[i], h, PX[i], PY[i], stack)
+        p, bent, code = insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, MODE[i], h,
+                                       PX[i], PY[i], stack)
+        if code != OK:
+            return FAILED, i, done
+        CT[N_INSERTED] += 1
         done += 1
-    return done
+        if bent:
+            CT[PEND_P] = p
+            CT[PEND_NS] = 0
+            code = finish_star(P, V, TW, C, VE, CT, stack)
+            if code != OK:
+                CT[PHASE] = PH_STAR
+                return code, i, done
+        i += 1
+    return OK, i, done
 
 
 @njit(refcount=False)
 def fill_queue(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, n_tri, s2b,
                aspb, ex_rad):
     """(Re)build the queues of bad triangles from scratch."""
-    CT[2] = 0
-    CT[3] = 0
-    CT[7] = 0
-    CT[10] = 0
-    CT[11] = 0
+    CT[Q_HEAD] = 0
+    CT[Q_SIZE] = 0
+    CT[Q_OVERFLOW] = 0
+    CT[A_HEAD] = 0
+    CT[A_SIZE] = 0
     for t in range(n_tri):
         if ALIVE[t] != 0:
             enqueue(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, t, s2b, aspb,
@@ -444,7 +556,7 @@ def fill_queue(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS,
 def init_trace(P, V, ALIVE, n_tri, e_deg, BIN, hist, TK, TT, TS, CT):
     """Angle bins of every triangle and the heap of smallest angles (trace=True)."""
     hist[:] = 0
-    CT[9] = 0
+    CT[TH_SIZE] = 0
     for t in range(n_tri):
         if ALIVE[t] == 0:
             BIN[t] = -1
@@ -452,8 +564,8 @@ def init_trace(P, V, ALIVE, n_tri, e_deg, BIN, hist, TK, TT, TS, CT):
         ang, nb = angle_bin(P, V, t, e_deg)
         BIN[t] = nb
         hist[nb] += 1
-        if CT[9] < TK.shape[0]:
-            CT[9] = _heap_push(TK, TT, TS, CT[9], ang, t, signature(V, t))
+        if CT[TH_SIZE] < TK.shape[0]:
+            CT[TH_SIZE] = _heap_push(TK, TT, TS, CT[TH_SIZE], ang, t, signature(V, t))
 
 
 @njit(refcount=False)

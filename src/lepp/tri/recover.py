@@ -1,0 +1,209 @@
+"""Segment recovery: make each segment a chain of constrained mesh edges.
+
+Sloan's flip method (queue of the edges the segment crosses, flip those whose
+quadrilateral is strictly convex), then constrained Lawson legalisation of the new edges
+(delaunay.lawson, LAWSON_PAIRS); a vertex lying exactly on a segment splits it.
+"""
+from .._jit import njit
+from .._codes import (NONE, OK, FAILED, CROSSING, FULL, HULL, LAWSON_PAIRS, ON_VERTEX,
+                      IN_TRIANGLE)
+from ..predicates import orient2d
+from .mesh import nxt, prv, find_edge
+from .delaunay import lawson
+from .topology import flip
+
+
+@njit(refcount=False)
+def _mark(C, TW, h, mark):
+    cur = C[h]
+    if cur > 0 and mark == HULL:
+        return
+    if cur > 0 and mark > 0 and cur < mark:
+        return  # overlapping segments: the first one keeps the edge
+    C[h] = mark
+    f = TW[h]
+    if f >= 0:
+        C[f] = mark
+
+
+@njit(refcount=False)
+def wedge_toward(P, V, TW, VE, a, b):
+    """The one wedge walk: rotate around vertex a (counter-clockwise) to where the ray
+    a -> b leaves it.
+
+    Returns (code, e): ON_VERTEX when the edge e = a -> x reaches b or a vertex x lying
+    exactly on the ray (x = V[nxt(e)]); IN_TRIANGLE when the ray passes strictly between
+    the two other corners of triangle e // 3 (x = V[nxt(e)] left of it, y = V[prv(e)]
+    right: it crosses the edge nxt(e)); FAILED when no wedge holds it (a boundary was
+    reached, or an inconsistent mesh)::
+
+                 y
+                / \           the ray a -> b leaves a through triangle (a, x, y)
+               /   \  --> b   crossing the edge x -> y (nxt(e))
+              a --e-- x
+    """
+    ax = P[a, 0]
+    ay = P[a, 1]
+    bx = P[b, 0]
+    by = P[b, 1]
+    start = VE[a]
+    if start < 0:
+        return FAILED, NONE
+    e = start
+    guard = 0
+    while True:
+        guard += 1
+        if guard > V.shape[0]:
+            return FAILED, NONE
+        x = V[nxt(e)]
+        y = V[prv(e)]
+        if x == b:
+            return ON_VERTEX, e
+        ox = orient2d(ax, ay, P[x, 0], P[x, 1], bx, by)
+        if ox == 0.0 and (P[x, 0] - ax) * (bx - ax) + (P[x, 1] - ay) * (by - ay) > 0.0:
+            return ON_VERTEX, e
+        if ox > 0.0:
+            oy = orient2d(ax, ay, P[y, 0], P[y, 1], bx, by)
+            if oy < 0.0:
+                return IN_TRIANGLE, e
+        f = TW[prv(e)]
+        if f < 0:
+            return FAILED, NONE
+        e = f
+        if e == start:
+            return FAILED, NONE
+
+
+@njit(refcount=False)
+def insert_segments(P, V, TW, C, VE, ends, marks, offset, qbuf, lbuf, ST):
+    """insert_segment for every segment ends[k] + offset with marker marks[k], resumable.
+
+    One call for all the segments (a Python loop over a million segments cost more than
+    the insertions).  ST (int64, 3) is the resumable state, (0, 0, NONE) on the first
+    call: ST[0] the segment at hand, ST[1] the entries of a legalisation left on lbuf,
+    ST[2] the vertex of segment ST[0] to continue from (NONE: its first endpoint).
+    Returns (code, info): OK when all are in; FULL when a buffer is too small (ST[1] > 0:
+    grow lbuf keeping lbuf[:ST[1]]; else grow qbuf and lbuf), then call again with the
+    same ST -- the result is the same as with large buffers; CROSSING (info: the marker
+    of the crossed constrained edge) or FAILED for segment ST[0].
+    """
+    k = ST[0]
+    while k < ends.shape[0]:
+        b = ends[k, 1] + offset
+        if ST[1] > 0:
+            code, ns, flips = lawson(P, V, TW, C, VE, lbuf, ST[1], LAWSON_PAIRS)
+            if code != OK:
+                ST[1] = ns
+                return code, 0
+            ST[1] = 0
+        a = ends[k, 0] + offset if ST[2] == NONE else ST[2]
+        code, info, a, ns = insert_segment(P, V, TW, C, VE, a, b, marks[k], qbuf, lbuf)
+        if code != OK:
+            ST[0] = k
+            ST[1] = ns
+            ST[2] = a
+            return code, info
+        ST[2] = NONE
+        k += 1
+        ST[0] = k
+    return OK, 0
+
+
+@njit(refcount=False)
+def insert_segment(P, V, TW, C, VE, a, b, mark, qbuf, lbuf):
+    """Make a -> b a chain of constrained mesh edges carrying `mark`.
+
+    Returns (code, info, a, ns): OK; CROSSING with info = the marker of a constrained
+    edge that crosses a -> b; FULL when a scratch buffer is too small, with `a` the vertex
+    to continue from and ns > 0 when the legalisation of the piece ending at `a` is left
+    on lbuf[:ns] (see insert_segments); FAILED on an internal inconsistency.
+    qbuf and lbuf are scratch int32 buffers (vertex pairs, flat); lbuf must hold at least
+    as many pairs as qbuf (the new edges of a piece are at most the edges it crossed).
+    """
+    qcap = qbuf.shape[0] // 2
+    while a != b:
+        ax = P[a, 0]
+        ay = P[a, 1]
+        bx = P[b, 0]
+        by = P[b, 1]
+        where, e = wedge_toward(P, V, TW, VE, a, b)
+        if where == FAILED:
+            return FAILED, -1, a, 0
+        if where == ON_VERTEX:
+            _mark(C, TW, e, mark)
+            a = V[nxt(e)]
+            continue
+        # walk along a -> b collecting the crossed edges as vertex pairs
+        cur = nxt(e)
+        head = 0
+        count = 0
+        endpoint = NONE
+        while True:
+            if C[cur] != 0:
+                return CROSSING, C[cur], a, 0
+            if count >= qcap or 2 * count + 2 > lbuf.shape[0]:
+                return FULL, 0, a, 0  # nothing changed for this piece yet
+            slot = (head + count) % qcap
+            qbuf[2 * slot] = V[cur]
+            qbuf[2 * slot + 1] = V[nxt(cur)]
+            count += 1
+            g = TW[cur]
+            if g < 0:
+                return FAILED, -1, a, 0
+            z = V[prv(g)]
+            if z == b:
+                endpoint = b
+                break
+            o = orient2d(ax, ay, bx, by, P[z, 0], P[z, 1])
+            if o == 0.0:
+                endpoint = z
+                break
+            cur = nxt(g) if o > 0.0 else prv(g)
+        # Sloan: flip crossing edges whose quadrilateral is strictly convex
+        nl = 0
+        guard = 0
+        while count > 0:
+            guard += 1
+            if guard > 100000000:
+                return FAILED, -1, a, 0
+            u = qbuf[2 * head]
+            v = qbuf[2 * head + 1]
+            head = (head + 1) % qcap
+            count -= 1
+            h = find_edge(V, TW, VE, u, v)
+            if h < 0:
+                return FAILED, -1, a, 0
+            f = TW[h]
+            c = V[prv(h)]
+            d = V[prv(f)]
+            o1 = orient2d(P[c, 0], P[c, 1], P[d, 0], P[d, 1], P[u, 0], P[u, 1])
+            o2 = orient2d(P[c, 0], P[c, 1], P[d, 0], P[d, 1], P[v, 0], P[v, 1])
+            if (o1 > 0.0 and o2 < 0.0) or (o1 < 0.0 and o2 > 0.0):
+                flip(V, TW, C, VE, h)
+                oc = orient2d(ax, ay, bx, by, P[c, 0], P[c, 1])
+                od = orient2d(ax, ay, bx, by, P[d, 0], P[d, 1])
+                if (oc > 0.0 and od < 0.0) or (oc < 0.0 and od > 0.0):
+                    slot = (head + count) % qcap
+                    qbuf[2 * slot] = c
+                    qbuf[2 * slot + 1] = d
+                    count += 1
+                else:
+                    if 2 * nl + 2 > lbuf.shape[0]:
+                        return FAILED, -1, a, 0  # cannot happen: see the docstring
+                    lbuf[2 * nl] = c
+                    lbuf[2 * nl + 1] = d
+                    nl += 1
+            else:
+                slot = (head + count) % qcap
+                qbuf[2 * slot] = u
+                qbuf[2 * slot + 1] = v
+                count += 1
+        h = find_edge(V, TW, VE, a, endpoint)
+        if h < 0:
+            return FAILED, -1, a, 0
+        _mark(C, TW, h, mark)
+        a = endpoint
+        code, ns, flips = lawson(P, V, TW, C, VE, lbuf, 2 * nl, LAWSON_PAIRS)
+        if code != OK:
+            return code, 0, a, ns
+    return OK, 0, a, 0
