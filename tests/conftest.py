@@ -237,7 +237,7 @@ def assert_exemptions(mesh, V, S, *, min_angle=None, max_aspect=None):
     assert rep["exempt"] == {k: len(v) for k, v in ex.items()}
     assert sorted(rep["small_input_angle_triangles"]) == sorted(sum(ex.values(), []))
     st = check_shape(mesh.points, mesh.triangles, V, S, ex, min_angle=min_angle,
-                     max_aspect=max_aspect)
+                     max_aspect=max_aspect, segments=mesh.segments)
     if len(mesh.triangles) > sum(rep["exempt"].values()):
         assert rep["min_angle_non_exempt"] == pytest.approx(st["min_angle_non_exempt"],
                                                             abs=1e-9)

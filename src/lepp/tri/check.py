@@ -974,27 +974,12 @@ def _aspect(mesh):
     return l2.max(axis=1) / area2
 
 
-def _wedge_at(P, v, du, dw, input_vertices, input_segments, boundary_dirs, tol):
+def _wedge_at(P, v, du, dw, constrained_dirs, tol):
     """Angle (radians) of the wedge at point P[v] that holds the corner from direction du
-    counter-clockwise to dw, between consecutive directions of the input segments through
-    P[v] (as an end or in their interior) and of the mesh boundary edges at v; 2 pi when
-    there are none.  Directions within ``tol`` radians of du or dw count as bounding the
-    corner (a corner edge along a segment)."""
-    x = P[v]
-    dirs = list(boundary_dirs)
-    if len(input_segments):
-        a = input_vertices[input_segments[:, 0]]
-        b = input_vertices[input_segments[:, 1]]
-        d = b - a
-        L2 = (d ** 2).sum(1)
-        tpar = ((x - a) * d).sum(1) / np.where(L2 > 0, L2, 1.0)
-        cross = (x[0] - a[:, 0]) * d[:, 1] - (x[1] - a[:, 1]) * d[:, 0]
-        on = (np.abs(cross) <= tol * L2) & (tpar >= -tol) & (tpar <= 1 + tol) & (L2 > 0)
-        for i in np.flatnonzero(on):
-            if tpar[i] > tol:
-                dirs.append(-d[i])
-            if tpar[i] < 1 - tol:
-                dirs.append(d[i])
+    counter-clockwise to dw, between consecutive directions of the constrained and
+    boundary mesh edges at v; 2 pi when there are none.  Directions within ``tol`` radians
+    of du or dw count as bounding the corner (a corner edge along a segment)."""
+    dirs = list(constrained_dirs)
     if not dirs:
         return 2 * np.pi
     two = 2 * np.pi
@@ -1017,16 +1002,23 @@ def _wedge_at(P, v, du, dw, input_vertices, input_segments, boundary_dirs, tol):
 
 
 def _segments_through(x, input_vertices, input_segments, tol):
-    """Indices of the input segments whose relative interior passes through x."""
+    """Indices of the input segments whose relative interior passes through x: within
+    ``tol`` of the segment's length, plus rounding (a few hundred ulps of the largest
+    coordinate: a Steiner point is rounded to the coordinate grid)."""
     if not len(input_segments):
         return np.zeros(0, np.int64)
     a = input_vertices[input_segments[:, 0]]
     b = input_vertices[input_segments[:, 1]]
     d = b - a
     L2 = (d ** 2).sum(1)
+    L = np.sqrt(L2)
+    mag = max(float(np.abs(input_vertices).max()), float(np.abs(x).max()))
+    slack = tol * L + 256 * np.finfo(float).eps * mag
     tpar = ((x - a) * d).sum(1) / np.where(L2 > 0, L2, 1.0)
     cross = (x[0] - a[:, 0]) * d[:, 1] - (x[1] - a[:, 1]) * d[:, 0]
-    return np.flatnonzero((np.abs(cross) <= tol * L2) & (tpar > tol) & (tpar < 1 - tol))
+    rel = slack / np.where(L > 0, L, 1.0)
+    return np.flatnonzero((np.abs(cross) <= slack * L) & (tpar > -rel) & (tpar < 1 + rel)
+                          & (L2 > 0))
 
 
 def _hull_boundary_segments(mesh, V, bedges):
@@ -1073,7 +1065,7 @@ def _hull_boundary_segments(mesh, V, bedges):
 
 
 def check_shape(points, triangles, input_vertices, input_segments, exempt, *,
-                min_angle=None, max_aspect=None, tol=1e-9):
+                min_angle=None, max_aspect=None, segments=None, tol=1e-9):
     """The shape criteria and their exemptions (lepp's definition, derived here on its own
     from the output and the input PSLG, in numpy).
 
@@ -1085,8 +1077,10 @@ def check_shape(points, triangles, input_vertices, input_segments, exempt, *,
       (longest edge / smallest height) <= max_aspect, within the relative ``tol``;
     - every exempt triangle fails one of them (an exempt triangle is a bad one);
     - ``input_angle``: every corner of the triangle below theta is at a point where the
-      input segments through it and the mesh boundary leave a wedge, containing that
-      corner, narrower than theta (a small input angle);
+      constrained edges ``segments`` (mesh edges on input segments, as TriMesh.segments;
+      judged against the input by check_segments_covered) and the mesh boundary leave a
+      wedge, containing that corner, narrower than theta (a small input angle: a Steiner
+      point on a segment has a wedge of 180 degrees);
     - ``apex_shell``: the triangle's shortest edge joins points on the interiors of two
       different input segments that meet (at a shared end vertex or where they cross) at
       an angle below 60 degrees, measured there between the directions to the two points
@@ -1137,9 +1131,10 @@ def check_shape(points, triangles, input_vertices, input_segments, exempt, *,
     # boundary edges of the mesh, as directions out of each vertex
     E = _HalfEdges(mesh)
     bdirs = {}
-    for h in E.boundary:
-        t, k = divmod(int(h), 3)
-        a, b = int(T[t, k]), int(T[t, (k + 1) % 3])
+    cons = {(int(T[h // 3, h % 3]), int(T[h // 3, (h % 3 + 1) % 3])) for h in E.boundary}
+    if segments is not None:
+        cons |= {(int(a), int(b)) for a, b in np.asarray(segments, np.int64).reshape(-1, 2)}
+    for a, b in {tuple(sorted(e)) for e in cons}:
         bdirs.setdefault(a, []).append(mesh.P[b] - mesh.P[a])
         bdirs.setdefault(b, []).append(mesh.P[a] - mesh.P[b])
     # where the hull bounds the domain (no enclosing segments), its edges are segments
@@ -1160,7 +1155,7 @@ def check_shape(points, triangles, input_vertices, input_segments, exempt, *,
         for k in small:
             v = int(T[t, k])
             u, w = P[T[t, (k + 1) % 3]] - P[v], P[T[t, (k + 2) % 3]] - P[v]
-            wa = _wedge_at(P, v, u, w, V, S, bdirs.get(v, []), tol)
+            wa = _wedge_at(P, v, u, w, bdirs.get(v, []), tol)
             if not wa < theta * (1 + tol):
                 wrong.append((t, f"corner at vertex {v} ({np.degrees(ang[t, k]):.6g} deg) in a "
                                  f"wedge of {np.degrees(wa):.6g} deg"))
