@@ -209,7 +209,7 @@ def resolve_options(*, min_angle, max_area, size, max_aspect, regions, **given):
 PREDICATE_BITS = 255       # every vertex of the mesh: a multiple of 2^-255 of the extent
 RANGE_BITS = 172           # every input coordinate: a multiple of 2^-172 of the extent
 EXTENT_BITS = RANGE_BITS - 52   # sufficient: nonzero |coordinate| >= 2^-120 of the extent
-SEED_BITS = 600            # hole and region seeds (orient2d only, degree 2)
+SEED_BITS = 500            # hole and region seeds (orient2d only, degree 2: 2 * 500 <= 1020)
 
 
 def low_bit_exponent(a):
@@ -302,8 +302,8 @@ def range_text():
 
 
 def check_seeds(pts, s, what):
-    """Hole or region seeds (k, 2): finite after scaling by 2^s and coarse enough for
-    orient2d; returns the scaled seeds.  A seed beyond 2^60 extents lies outside."""
+    """Hole or region seeds (k, 2): finite after scaling by 2^s; returns the scaled seeds,
+    rounded to multiples of 2^-SEED_BITS so that orient2d on them is exact.  A seed beyond 2^60 extents lies outside."""
     pts = np.asarray(pts, np.float64)
     if not len(pts):
         return pts
@@ -313,13 +313,11 @@ def check_seeds(pts, s, what):
         i = int(np.flatnonzero(far)[0])
         raise InputError(f"{what} {i} at ({pts[i, 0]:g}, {pts[i, 1]:g}) lies outside the "
                          "domain", [i])
-    bad = _fine(pts, s, SEED_BITS)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise InputError(f"{what} {i} at ({pts[i, 0]:.17g}, {pts[i, 1]:.17g}) lies too "
-                         "close to the coordinate axes for the extent of the input to be "
-                         "located exactly; move it", [i])
-    return np.ldexp(pts, s)
+    # a seed is only located (orient2d, degree 2): rounded to a multiple of 2^-SEED_BITS
+    # of the extent (a move below 1e-150 of the extent, so only a seed that close to an
+    # edge, already ambiguous, can change side), it is always located exactly
+    scaled = np.ldexp(pts, s)
+    return np.ldexp(np.round(np.ldexp(scaled, SEED_BITS)), -SEED_BITS)
 
 
 def below_precision(points):

@@ -417,12 +417,17 @@ def _run_queue(st, run, var, centroid, s2b, aspb, ex_rad, e_deg, max_v, max_t, c
         K.init_trace(st.P, st.V, st.ALIVE, n_tri, e_deg, run.BIN, run.hist, run.TK, run.TT,
                      run.TS, run.CT)
     best = None
+    # pause for the stall check every `every` insertions: at least as many as there are
+    # triangles when the check last ran (the check costs one pass over the mesh).  Fixed
+    # between pauses: recomputed from the live triangle count, it outgrew the insertions
+    # since the pause (two triangles per insertion) and the check never ran
+    every = chunk if chunk < 20000 else max(chunk, int(run.CT[K.N_ALIVE]))
     while True:
         code = K.refine_kernel(st.P, st.V, st.TW, st.C, st.VE, st.ALIVE, run.APEX, run.VSEG, run.SEGEND, run.AMAX,
                                run.HK, run.HT, run.HS, run.AT, run.AS, run.CT, var, centroid,
                                s2b, aspb,
                                ex_rad, max_v, max_t, PER_TARGET,
-                               chunk if chunk < 20000 else max(chunk, int(run.CT[K.N_ALIVE])),
+                               every,
                                run.stack, run.starbuf,
                                run.BIN, run.hist, run.TK, run.TT, run.TS, run.TR,
                                run.tracing, run.min_len2, e_deg)
@@ -432,6 +437,8 @@ def _run_queue(st, run, var, centroid, s2b, aspb, ex_rad, e_deg, max_v, max_t, c
             return "budget"
         if code == PAUSE:
             report_progress()
+            if chunk >= 20000:
+                every = max(chunk, int(run.CT[K.N_ALIVE]))
             n_tri = int(run.CT[K.N_TRI])
             ins = int(run.CT[K.N_INSERTED])
             work = K.progress_measure(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX,
