@@ -16,9 +16,9 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src"
 
 # layer of a module: packages by their name, top-level modules by theirs
-PACKAGES = {"predicates", "tri", "io", "compat", "report"}
+PACKAGES = {"predicates", "tri", "tet", "io", "compat", "report"}
 MODULES = {"_jit", "_codes", "errors", "quality", "trimesh", "mesh2d", "refine2d", "plot",
-           "examples", "cli"}
+           "examples", "cli", "tetmesh", "mesh3d"}
 
 # who may import whom (a layer always may import itself).  From the bottom up:
 CORE_DRIVERS = {"_jit", "_codes", "errors", "predicates", "tri", "quality", "trimesh",
@@ -32,11 +32,15 @@ ALLOWED = {
     "predicates": {"_jit"},                             # geometry enters only through it
     "tri": {"_jit", "_codes", "predicates"},            # kernels: no driver, no raise
     "tri.check": set(),                                 # judges lepp: imports none of it
+    "tet": {"_jit", "_codes", "predicates"},            # the 3D kernels, the same rule
+    "tet.check": set(),
+    "tetmesh": set(),
+    "mesh3d": {"_jit", "_codes", "errors", "predicates", "tet", "tetmesh"},
     "quality": set(),
     "trimesh": {"errors", "quality"},
     "mesh2d": CORE_DRIVERS,                             # the drivers call each other
     "refine2d": CORE_DRIVERS,
-    "root": {"errors", "quality", "trimesh", "mesh2d", "refine2d", "io"},
+    "root": {"errors", "quality", "trimesh", "mesh2d", "refine2d", "io", "tetmesh", "mesh3d"},
     "plot": {"errors", "quality", "trimesh"},
     "io": {"errors", "quality", "trimesh", "mesh2d", "plot"},
     "examples": {"errors", "io"},
@@ -56,8 +60,8 @@ def layer(mod):
     parts = mod.split(".")
     if parts == ["lepp"]:
         return "root"
-    if mod == "lepp.tri.check":
-        return "tri.check"
+    if mod in ("lepp.tri.check", "lepp.tet.check"):
+        return mod[5:]
     if parts[1] in PACKAGES:
         return parts[1]
     if len(parts) == 2 and parts[1] in MODULES:
@@ -145,7 +149,7 @@ def test_every_layer_is_in_the_diagram():
     doc = (SRC.parent / "docs" / "architecture.md").read_text()
     start = doc.index("## Layers and who may import whom")
     diagram = doc[start:doc.index("\n## ", start + 1)]
-    names = {"root": "__init__.py", "tri.check": "tri/check.py"}
+    names = {"root": "__init__.py", "tri.check": "tri/check.py", "tet.check": "tet/check.py"}
     for name in ALLOWED:
         shown = names.get(name, name + "/" if name in PACKAGES else name + ".py")
         assert shown in diagram, f"{shown} is not in the layer diagram"
@@ -174,7 +178,9 @@ def test_nothing_imports_the_report_back():
     ("mesh2d.py", "\n\ndef _planted():\n    from lepp.report import stats\n",
      "mesh2d may not import report"),
     ("report/stats.py", "\nfrom lepp import cli\n", "report may not import cli"),
-    ("tet.py", "import numpy\n", "lepp.tet is in no layer"),
+    ("vol.py", "import numpy\n", "lepp.vol is in no layer"),
+    ("tet/delaunay.py", "\nfrom lepp import mesh3d\n", "tet may not import mesh3d"),
+    ("tet/check.py", "\nfrom lepp.tet import mesh\n", "tet.check may not import tet"),
 ])
 def test_a_planted_import_fails(tmp_path, victim, planted, expect):
     """The check can fail: the same check on a copy of the sources with one bad import

@@ -2,7 +2,10 @@
 from .errors import InputError
 from .trimesh import TriMesh
 from .mesh2d import triangulate
+from .tetmesh import TetMesh
+from .mesh3d import tetrahedralize
 from .io import read
 
 __version__ = "0.1.0"
-__all__ = ["triangulate", "read", "TriMesh", "InputError", "__version__"]
+__all__ = ["triangulate", "tetrahedralize", "read", "TriMesh", "TetMesh", "InputError",
+           "__version__"]

@@ -11,3 +11,7 @@ OUTSIDE = 4        # point lies outside the triangulated region
 CROSSING = 5       # a segment crosses a constrained edge
 COLLINEAR_VERTEX = 6  # a segment passes through a vertex
 FAILED = 7         # internal failure (should never happen; reported, not raised)
+
+# 3D engine (tet/): OK, FULL, DUPLICATE and FAILED as above, and
+NEED_WORK = 8      # a cavity outgrew the work arrays: the driver grows them and resumes
+DEGENERATE = 9     # no four affinely independent vertices (all coplanar): nothing to build

@@ -1,0 +1,464 @@
+"""Independent invariant checker for tetrahedral meshes.
+
+It shares no code with the 3D engine and imports nothing from lepp (numpy and the
+standard library only), so a bug in lepp's predicates or topology cannot hide here.
+
+Exactness.  Every sign (orientation, insphere, which side of a plane) is exact: it is
+evaluated in float64 with a generous forward error bound (several times Shewchuk's
+stage-A bounds) and, where the float result is within the bound or a coordinate
+difference is out of the range the bound assumes, recomputed exactly: the float64
+inputs of one evaluation are scaled by one power of two into Python integers (the
+dyadic rationals they are) and the determinant is evaluated in integer arithmetic
+over numpy object arrays.  The brute-force references use ``fractions.Fraction``.
+
+What the checks give.  (1) every tetrahedron has positive volume (no flat or inverted
+one); (2) every face is shared by at most two tetrahedra, from opposite sides, and the
+neighbour arrays say so; (3) the faces used once form a closed oriented surface (every
+boundary edge in exactly two boundary triangles, in opposite directions); (4) every
+input point is a vertex, except exact duplicates, which are merged into a vertex at the
+same place; (5) the boundary is convex: no point strictly outside the plane of any
+boundary triangle; (6) Delaunay: at every interior face the vertex across is not
+strictly inside the circumsphere (by the Delaunay lemma, with (1)-(3) and a convex
+boundary, the circumspheres are empty); on small inputs also (7) every circumsphere is
+empty of every point and (8) the volume of the tetrahedra equals the exact volume of the
+convex hull of the points, computed from scratch (brute force over point triples), which
+with (1)-(2) rules out tetrahedra that overlap or leave a hole.
+"""
+from __future__ import annotations
+
+import itertools
+from fractions import Fraction
+
+import numpy as np
+
+__all__ = ["TetCheckError", "check_tetmesh", "orient3d_sign", "insphere_sign",
+           "hull_volume_exact", "brute_force_delaunay"]
+
+_U = 2.0 ** -53
+_ORIENT_BOUND = 32.0 * _U      # Shewchuk's orient3d stage A: (7 + 56u) u
+_INSPHERE_BOUND = 128.0 * _U   # Shewchuk's insphere stage A: (16 + 224u) u
+_DIFF_LO = 2.0 ** -150         # no product of five differences under- or overflows
+_DIFF_HI = 2.0 ** 150
+_CHUNK = 1 << 16
+_MAX_ITEMS = 5
+# outward faces: (OUT[k], k) is an odd permutation, so OUT[k] is counter-clockwise seen
+# from outside a positive tetrahedron
+_OUT = np.array([[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]])
+
+
+class TetCheckError(AssertionError):
+    """A mesh invariant is violated; ``check`` names it, ``items`` lists offenders."""
+
+    def __init__(self, check, message, items=None):
+        self.check = check
+        self.items = items
+        super().__init__(f"[{check}] {message}")
+
+
+def _fail(check, what, items, describe=str):
+    items = list(items)
+    shown = "; ".join(describe(i) for i in items[:_MAX_ITEMS])
+    more = f" (and {len(items) - _MAX_ITEMS} more)" if len(items) > _MAX_ITEMS else ""
+    raise TetCheckError(check, f"{len(items)} {what}: {shown}{more}", items)
+
+
+# --------------------------------------------------------------------------- exact signs
+def _dyadic(F):
+    """Float rows (m, k) -> object rows of Python ints, each row scaled by one power of 2."""
+    F = np.ascontiguousarray(F, dtype=np.float64)
+    mant, expo = np.frexp(F)
+    M = np.ldexp(mant, 53).astype(np.int64)
+    E = expo.astype(np.int64) - 53
+    zero = M == 0
+    big = np.iinfo(np.int64).max
+    K = np.where(zero, big, E).min(axis=1, keepdims=True)
+    K = np.where(K == big, 0, K)
+    S = np.where(zero, 0, E - K)
+    return M.astype(object) << S.astype(object)
+
+
+def _sgn(x):
+    return (x > 0).astype(np.int8) - (x < 0).astype(np.int8)
+
+
+def _det3(ax, ay, az, bx, by, bz, cx, cy, cz):
+    return ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx)
+
+
+def _exact_orient(a, b, c, d):
+    out = np.empty(len(a), np.int8)
+    for s in range(0, len(a), _CHUNK):
+        sl = slice(s, s + _CHUNK)
+        X = _dyadic(np.concatenate([a[sl], b[sl], c[sl], d[sl]], axis=1))
+        A = [X[:, i] for i in range(12)]
+        u = [A[3 + i] - A[i] for i in range(3)]
+        v = [A[6 + i] - A[i] for i in range(3)]
+        w = [A[9 + i] - A[i] for i in range(3)]
+        out[sl] = _sgn(_det3(*u, *v, *w))
+    return out
+
+
+def _exact_insphere(a, b, c, d, e):
+    out = np.empty(len(a), np.int8)
+    for s in range(0, len(a), _CHUNK):
+        sl = slice(s, s + _CHUNK)
+        X = _dyadic(np.concatenate([a[sl], b[sl], c[sl], d[sl], e[sl]], axis=1))
+        rows = [[X[:, 3 * r + i] - X[:, 12 + i] for i in range(3)] for r in range(4)]
+        out[sl] = _sgn(_insphere_rows(rows))
+    return out
+
+
+def _insphere_rows(rows):
+    """det of the 4 x 4 matrix with rows (x, y, z, x^2 + y^2 + z^2) (relative to e)."""
+    lift = [r[0] * r[0] + r[1] * r[1] + r[2] * r[2] for r in rows]
+    a, b, c, d = rows
+    return (-lift[0] * _det3(*b, *c, *d) + lift[1] * _det3(*a, *c, *d)
+            - lift[2] * _det3(*a, *b, *d) + lift[3] * _det3(*a, *b, *c))
+
+
+def _in_range(*diffs):
+    ok = np.ones(diffs[0].shape, bool)
+    for x in diffs:
+        m = np.abs(x)
+        ok &= (m <= _DIFF_HI) & ((m >= _DIFF_LO) | (m == 0))
+    return ok
+
+
+def orient3d_sign(a, b, c, d):
+    """Exact sign of det(b - a, c - a, d - a) for rows of (m, 3) arrays: > 0 when
+    (a, b, c, d) has positive volume.  Returns (sign int8 (m,), number done exactly)."""
+    a, b, c, d = (np.atleast_2d(np.asarray(x, np.float64)) for x in (a, b, c, d))
+    with np.errstate(all="ignore"):
+        u = b - a
+        v = c - a
+        w = d - a
+        t1 = u[:, 0] * (v[:, 1] * w[:, 2] - v[:, 2] * w[:, 1])
+        t2 = u[:, 1] * (v[:, 0] * w[:, 2] - v[:, 2] * w[:, 0])
+        t3 = u[:, 2] * (v[:, 0] * w[:, 1] - v[:, 1] * w[:, 0])
+        det = t1 - t2 + t3
+        perm = (np.abs(u[:, 0]) * (np.abs(v[:, 1] * w[:, 2]) + np.abs(v[:, 2] * w[:, 1]))
+                + np.abs(u[:, 1]) * (np.abs(v[:, 0] * w[:, 2]) + np.abs(v[:, 2] * w[:, 0]))
+                + np.abs(u[:, 2]) * (np.abs(v[:, 0] * w[:, 1]) + np.abs(v[:, 1] * w[:, 0])))
+        sure = (np.abs(det) > _ORIENT_BOUND * perm) & _in_range(u, v, w).all(axis=1)
+    sign = _sgn(det)
+    amb = np.flatnonzero(~sure)
+    if amb.size:
+        sign[amb] = _exact_orient(a[amb], b[amb], c[amb], d[amb])
+    return sign, int(amb.size)
+
+
+def insphere_sign(a, b, c, d, e):
+    """Exact sign of "e inside the circumsphere of the positive tetrahedron (a, b, c, d)"
+    (> 0 inside, 0 on it, < 0 outside) for rows of (m, 3) arrays.  Returns (sign, number
+    done exactly)."""
+    a, b, c, d, e = (np.atleast_2d(np.asarray(x, np.float64)) for x in (a, b, c, d, e))
+    with np.errstate(all="ignore"):
+        rows = [[p[:, i] - e[:, i] for i in range(3)] for p in (a, b, c, d)]
+        det = _insphere_rows(rows)
+        absr = [[np.abs(x) for x in r] for r in rows]
+        lift = [r[0] * r[0] + r[1] * r[1] + r[2] * r[2] for r in rows]
+
+        def pdet(p, q, r):
+            return (p[0] * (q[1] * r[2] + q[2] * r[1]) + p[1] * (q[0] * r[2] + q[2] * r[0])
+                    + p[2] * (q[0] * r[1] + q[1] * r[0]))
+        A, B, C, D = absr
+        perm = (lift[0] * pdet(B, C, D) + lift[1] * pdet(A, C, D) + lift[2] * pdet(A, B, D)
+                + lift[3] * pdet(A, B, C))
+        sure = (np.abs(det) > _INSPHERE_BOUND * perm) & _in_range(
+            *[x for r in rows for x in r])
+    # the 4 x 4 determinant above is > 0 for e inside when det(a-e, b-e, c-e) ... has the
+    # orientation of (a, b, c, d) reversed; normalise to "> 0 inside" for positive tets
+    sign = -_sgn(det)
+    amb = np.flatnonzero(~sure)
+    if amb.size:
+        sign[amb] = -_exact_insphere(a[amb], b[amb], c[amb], d[amb], e[amb])
+    return sign, int(amb.size)
+
+
+# --------------------------------------------------------------------------- references
+def _frac(p):
+    return tuple(Fraction(float(x)) for x in p)
+
+
+def _fsub(p, q):
+    return tuple(x - y for x, y in zip(p, q))
+
+
+def _fcross(u, v):
+    return (u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0])
+
+
+def _fdot(u, v):
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+
+
+def _hull2_area(pts):
+    """Twice the area of the convex hull of 2D rational points (monotone chain)."""
+    pts = sorted(set(pts))
+    if len(pts) < 3:
+        return Fraction(0)
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    lower, upper = [], []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    ring = lower[:-1] + upper[:-1]
+    return sum((ring[i][0] * ring[(i + 1) % len(ring)][1]
+                - ring[(i + 1) % len(ring)][0] * ring[i][1]) for i in range(len(ring)))
+
+
+def hull_volume_exact(points):
+    """The exact volume (a Fraction) of the convex hull of `points` ((n, 3), small n),
+    from scratch: every plane through three points with all points on one side bounds
+    the hull; its facet is the 2D hull of the points on it, and the volume is the sum of
+    the pyramids from the centroid, (1/3) area x height, in rationals (the facet area is
+    measured in the coordinate plane of the normal's largest component)."""
+    P = [_frac(p) for p in np.asarray(points, np.float64)]
+    P = sorted(set(P))
+    n = len(P)
+    c = tuple(sum(p[i] for p in P) / n for i in range(3))
+    seen = set()
+    vol = Fraction(0)
+    for i, j, k in itertools.combinations(range(n), 3):
+        nv = _fcross(_fsub(P[j], P[i]), _fsub(P[k], P[i]))
+        if nv == (0, 0, 0):
+            continue
+        s = [_fdot(nv, _fsub(p, P[i])) for p in P]
+        if all(x >= 0 for x in s):
+            nv = tuple(-x for x in nv)
+            s = [-x for x in s]
+        elif not all(x <= 0 for x in s):
+            continue
+        on = frozenset(q for q in range(n) if s[q] == 0)
+        if on in seen or len(on) == n:
+            continue
+        seen.add(on)
+        ax = max(range(3), key=lambda a: abs(nv[a]))
+        keep = [a for a in range(3) if a != ax]
+        area2 = _hull2_area([(P[q][keep[0]], P[q][keep[1]]) for q in on])
+        height = _fdot(nv, _fsub(P[i], c))  # > 0: the centroid is inside
+        vol += area2 / 2 * height / abs(nv[ax]) / 3
+    return vol
+
+
+def _frac_insphere(a, b, c, d, e):
+    rows = [_fsub(p, e) for p in (a, b, c, d)]
+    m = [[r[0], r[1], r[2], _fdot(r, r)] for r in rows]
+
+    def det(M):
+        if len(M) == 1:
+            return M[0][0]
+        return sum((-1) ** j * M[0][j] * det([row[:j] + row[j + 1:] for row in M[1:]])
+                   for j in range(len(M)))
+    return -det(m)
+
+
+def _frac_vol6(a, b, c, d):
+    return _fdot(_fcross(_fsub(b, a), _fsub(c, a)), _fsub(d, a))
+
+
+def brute_force_delaunay(points, tets):
+    """Fraction arithmetic: every tetrahedron has positive volume and no point lies
+    strictly inside any circumsphere.  Returns the list of (tet, point) violations."""
+    P = [_frac(p) for p in np.asarray(points, np.float64)]
+    bad = []
+    for t, (a, b, c, d) in enumerate(np.asarray(tets).tolist()):
+        if _frac_vol6(P[a], P[b], P[c], P[d]) <= 0:
+            bad.append((t, -1))
+            continue
+        for q in range(len(P)):
+            if q in (a, b, c, d):
+                continue
+            if _frac_insphere(P[a], P[b], P[c], P[d], P[q]) > 0:
+                bad.append((t, q))
+    return bad
+
+
+# --------------------------------------------------------------------------- the checker
+def _face_keys(T):
+    """Outward faces of every tet (4t + k order): sorted vertex triples and a parity
+    (0 if the outward triple is an even rotation of the sorted triple)."""
+    F = T[:, _OUT].reshape(-1, 3).astype(np.int64)
+    S = np.sort(F, axis=1)
+    # parity of the permutation taking F to S: count inversions of F
+    inv = ((F[:, 0] > F[:, 1]).astype(int) + (F[:, 0] > F[:, 2]) + (F[:, 1] > F[:, 2])) % 2
+    return F, S, inv
+
+
+def check_tetmesh(points, tets, neighbors=None, faces=None, *, input_points=None,
+                  merged=None, delaunay=True, convex=True, brute_force=None):
+    """Check a tetrahedral mesh; raises TetCheckError on the first violated invariant.
+
+    points (n, 3), tets (t, 4) vertex indices; neighbors (t, 4) (across the face opposite
+    each vertex, -1 on the boundary) and faces (f, 3) (the boundary triangles, oriented
+    outward) are checked against the tets when given.  input_points: the points that must
+    all be vertices (default: points); merged: {index: index kept} for exact duplicates.
+    delaunay: the local empty-sphere test at every interior face.  convex: no point
+    outside any boundary triangle's plane (the boundary of a point set's mesh is its
+    convex hull).  brute_force: also checks (7) and (8) of the module docstring (default
+    for at most 30 points).  Returns a dict of statistics.
+    """
+    P = np.ascontiguousarray(np.asarray(points, np.float64))
+    T = np.asarray(tets)
+    if P.ndim != 2 or P.shape[1] != 3:
+        raise TetCheckError("arrays", f"points must be (n, 3), got {P.shape}")
+    if T.ndim != 2 or T.shape[1] != 4 or not np.issubdtype(T.dtype, np.integer):
+        raise TetCheckError("arrays", f"tets must be an integer (t, 4) array, got {T.shape}")
+    T = T.astype(np.int64)
+    n, t = len(P), len(T)
+    stats = {"tets": t, "exact_evaluations": 0}
+    if t == 0:
+        raise TetCheckError("arrays", "no tetrahedra")
+    if T.min() < 0 or T.max() >= n:
+        raise TetCheckError("arrays", "vertex indices out of range")
+    rep = np.any(np.sort(T, axis=1)[:, 1:] == np.sort(T, axis=1)[:, :-1], axis=1)
+    if rep.any():
+        _fail("arrays", "tets with a repeated vertex", np.flatnonzero(rep))
+
+    # (1) orientation
+    s, ne = orient3d_sign(P[T[:, 0]], P[T[:, 1]], P[T[:, 2]], P[T[:, 3]])
+    stats["exact_evaluations"] += ne
+    bad = np.flatnonzero(s <= 0)
+    if bad.size:
+        _fail("orientation", "tets without positive volume (flat or inverted)", bad,
+              lambda i: f"tet {i} = {T[i].tolist()} sign {int(s[i])}")
+
+    # (2) conformity
+    F, S, par = _face_keys(T)
+    key = (S[:, 0] * n + S[:, 1]) * n + S[:, 2]
+    order = np.argsort(key, kind="stable")
+    k_sorted = key[order]
+    start = np.r_[True, k_sorted[1:] != k_sorted[:-1]]
+    grp = np.cumsum(start) - 1
+    counts = np.bincount(grp)
+    if counts.max() > 2:
+        g = np.flatnonzero(counts > 2)
+        _fail("conformity", "faces in more than two tets", g,
+              lambda i: f"face {S[order[np.flatnonzero(grp == i)[0]]].tolist()}")
+    twin = np.full(4 * t, -1, np.int64)
+    pair_first = np.flatnonzero(start & np.r_[k_sorted[1:] == k_sorted[:-1], False])
+    fa = order[pair_first]
+    fb = order[pair_first + 1]
+    same = par[fa] == par[fb]
+    if same.any():
+        _fail("conformity", "faces shared by two tets on the same side", np.flatnonzero(same),
+              lambda i: f"tets {fa[i] // 4} and {fb[i] // 4}")
+    twin[fa] = fb
+    twin[fb] = fa
+    if neighbors is not None:
+        N = np.asarray(neighbors).astype(np.int64)
+        if N.shape != T.shape:
+            raise TetCheckError("neighbors", f"shape {N.shape}, tets {T.shape}")
+        expect = np.where(twin >= 0, twin // 4, -1).reshape(-1, 4)
+        badn = np.flatnonzero((N != expect).ravel())
+        if badn.size:
+            _fail("neighbors", "wrong neighbours", badn,
+                  lambda i: f"neighbors[{i // 4}, {i % 4}] = {N.ravel()[i]}, "
+                            f"expected {expect.ravel()[i]}")
+
+    # (3) the boundary is a closed oriented surface
+    bf = np.flatnonzero(twin < 0)
+    B = F[bf]
+    stats["boundary_faces"] = len(B)
+    if len(B) == 0:
+        raise TetCheckError("boundary", "no boundary faces")
+    E = np.concatenate([B[:, [0, 1]], B[:, [1, 2]], B[:, [2, 0]]])
+    ek = E[:, 0] * n + E[:, 1]
+    rk = E[:, 1] * n + E[:, 0]
+    eks = np.sort(ek)
+    if np.any(eks[1:] == eks[:-1]):
+        raise TetCheckError("boundary", "a directed boundary edge is used twice")
+    pos = np.minimum(np.searchsorted(eks, rk), len(eks) - 1)
+    miss = np.flatnonzero(eks[pos] != rk)
+    if miss.size:
+        _fail("boundary", "boundary edges without the opposite boundary triangle", miss,
+              lambda i: f"edge {E[i].tolist()}")
+    if faces is not None:
+        G = np.asarray(faces).astype(np.int64).reshape(-1, 3)
+
+        def canon(X):
+            r = np.argmin(X, axis=1)
+            idx = (r[:, None] + np.arange(3)) % 3
+            return {tuple(x) for x in np.take_along_axis(X, idx, axis=1).tolist()}
+        if len(G) != len(B) or canon(G) != canon(B):
+            raise TetCheckError("faces", f"{len(G)} faces given, {len(B)} boundary faces "
+                                "(as oriented triangles they differ)")
+
+    # (4) vertices
+    used = np.zeros(n, bool)
+    used[T.ravel()] = True
+    n_in = n if input_points is None else len(input_points)
+    if input_points is not None:
+        Q = np.asarray(input_points, np.float64)
+        if not np.array_equal(P[:n_in], Q):
+            raise TetCheckError("vertices", "the input points are not kept first, in order")
+    merged = {int(k): int(v) for k, v in (merged or {}).items()}
+    for i, j in merged.items():
+        if used[i] or not used[j] or not np.array_equal(P[i], P[j]):
+            raise TetCheckError("vertices", f"duplicate {i} -> {j} is not a merge of equal "
+                                "points into a used vertex")
+    missing = [i for i in range(n_in) if not used[i] and i not in merged]
+    if missing:
+        _fail("vertices", "input points not in the mesh", missing)
+    U = P[used]
+    Us = U[np.lexsort(U.T[::-1])]
+    if len(Us) > 1 and np.any(np.all(Us[1:] == Us[:-1], axis=1)):
+        raise TetCheckError("vertices", "two vertices of the mesh coincide")
+    stats["vertices"] = int(used.sum())
+
+    # (5) convex boundary: no vertex strictly outside any boundary plane
+    if convex:
+        vid = np.flatnonzero(used)
+        total = len(B) * len(vid)
+        if total <= 4_000_000:
+            fi = np.repeat(np.arange(len(B)), len(vid))
+            pi = np.tile(vid, len(B))
+        else:  # local convexity across each boundary edge (the vertex of the other face)
+            third = np.concatenate([B[:, 2], B[:, 0], B[:, 1]])
+            pos2 = np.argsort(ek)[pos]
+            fi = np.arange(len(E)) % len(B)
+            pi = third[pos2]
+        so, ne = orient3d_sign(P[B[fi, 0]], P[B[fi, 1]], P[B[fi, 2]], P[pi])
+        stats["exact_evaluations"] += ne
+        out = np.flatnonzero(so > 0)
+        if out.size:
+            _fail("convex", "points outside a boundary triangle", out,
+                  lambda i: f"point {pi[i]} outside {B[fi[i]].tolist()}")
+
+    # (6) local Delaunay at every interior face
+    if delaunay:
+        f = np.flatnonzero(twin >= 0)
+        g = twin[f]
+        ta, tb = f // 4, g // 4
+        opp = T[tb, g % 4]
+        si, ne = insphere_sign(P[T[ta, 0]], P[T[ta, 1]], P[T[ta, 2]], P[T[ta, 3]], P[opp])
+        stats["exact_evaluations"] += ne
+        stats["cospherical_faces"] = int((si == 0).sum()) // 2
+        bad = np.flatnonzero(si > 0)
+        if bad.size:
+            _fail("delaunay", "interior faces not locally Delaunay", bad,
+                  lambda i: f"vertex {opp[i]} inside the sphere of tet {ta[i]}")
+
+    # (7), (8) brute force
+    if brute_force is None:
+        brute_force = n <= 30
+    if brute_force:
+        if delaunay:
+            bad = brute_force_delaunay(P, T)
+            if bad:
+                _fail("brute_force", "(tet, point) pairs with the point inside", bad)
+        Pf = [_frac(p) for p in P]
+        vol = sum(_frac_vol6(Pf[a], Pf[b], Pf[c], Pf[d]) for a, b, c, d in T.tolist()) / 6
+        hv = hull_volume_exact(P[used] if merged else P[:n_in])
+        if vol != hv:
+            raise TetCheckError("volume", f"the tets have volume {float(vol)!r}, the convex "
+                                f"hull {float(hv)!r}")
+        stats["volume"] = vol
+    return stats

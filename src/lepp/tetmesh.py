@@ -1,0 +1,104 @@
+"""The result object of lepp.tetrahedralize."""
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class TetMesh:
+    """A tetrahedral mesh.
+
+    points          float64, shape (n, 3): the input vertices first, in input order
+                    (exact duplicates kept, unreferenced; see report["duplicates"]), then
+                    any vertices lepp added
+    tets            int32, shape (t, 4): vertex indices, positive volume:
+                    det(p1 - p0, p2 - p0, p3 - p0) > 0
+    neighbors       int32, shape (t, 4): neighbors[t, k] is the tetrahedron across the
+                    face opposite vertex k of tetrahedron t, -1 on the boundary
+    faces           int32, shape (f, 3): the boundary triangles (the convex hull for a
+                    point set), counter-clockwise seen from outside
+    face_markers    int32, shape (f,): 1 on the convex hull
+    tet_attributes  float64, shape (t,) regional attribute, or None
+    complete        bool: every requested criterion was met
+    report          dict: what the construction did (duplicates, counts)
+    trace           dict of arrays, or None
+    """
+
+    points: np.ndarray
+    tets: np.ndarray
+    neighbors: np.ndarray
+    faces: np.ndarray
+    face_markers: np.ndarray
+    tet_attributes: np.ndarray = None
+    complete: bool = True
+    report: dict = field(default_factory=dict)
+    trace: dict = None
+
+    @property
+    def n_vertices(self):
+        """Number of vertices used by tetrahedra."""
+        return int(np.unique(self.tets).size) if len(self.tets) else 0
+
+    def volumes(self):
+        """Volume of each tetrahedron (float64, (t,)), computed in floating point."""
+        p = self.points[self.tets]
+        return np.einsum("ij,ij->i", np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]),
+                         p[:, 3] - p[:, 0]) / 6.0
+
+    # ------------------------------------------------------------------ output
+    def to_meshio(self):
+        """This mesh as a ``meshio.Mesh`` with one "tetra" cell block (needs meshio);
+        face markers are not carried (meshio keeps one cell data array per block)."""
+        import meshio
+        data = {}
+        if self.tet_attributes is not None:
+            data["tet_attribute"] = [np.asarray(self.tet_attributes, np.float64)]
+        return meshio.Mesh(self.points, [("tetra", self.tets.astype(np.int64))],
+                           cell_data=data)
+
+    def write(self, path, **kwargs):
+        """Write the mesh; the format follows the extension.
+
+        ``.node``, ``.ele`` or ``.face``: TetGen's three files beside each other (the
+        path's stem with each extension; indices from 0 unless ``first=1``); anything
+        else goes to meshio (``.vtu``, ``.xdmf``, ``.msh``, ...).
+        """
+        import os
+        stem, ext = os.path.splitext(str(path))
+        if ext.lower() in (".node", ".ele", ".face"):
+            return write_tetgen(self, stem, **kwargs)
+        return self.to_meshio().write(str(path), **kwargs)
+
+    def __repr__(self):
+        return (f"TetMesh({len(self.points)} points, {len(self.tets)} tets, "
+                f"{len(self.faces)} boundary faces, complete={self.complete})")
+
+
+def write_tetgen(mesh, stem, first=0):
+    """TetGen's .node, .ele and .face files for `mesh` at `stem` + extension; returns the
+    three paths.  Vertex numbers start at `first` (0 or 1, written in the header of the
+    .node file as TetGen reads it: the first index seen)."""
+    P = np.asarray(mesh.points, np.float64)
+    n = len(P)
+    paths = []
+    with open(stem + ".node", "w") as f:
+        f.write(f"{n} 3 0 0\n")
+        for i, (x, y, z) in enumerate(P.tolist()):
+            f.write(f"{i + first} {x!r} {y!r} {z!r}\n")
+    paths.append(stem + ".node")
+    T = np.asarray(mesh.tets, np.int64) + first
+    with open(stem + ".ele", "w") as f:
+        attr = mesh.tet_attributes
+        f.write(f"{len(T)} 4 {0 if attr is None else 1}\n")
+        for i, row in enumerate(T.tolist()):
+            extra = "" if attr is None else f" {float(attr[i])!r}"
+            f.write(f"{i + first} {row[0]} {row[1]} {row[2]} {row[3]}{extra}\n")
+    paths.append(stem + ".ele")
+    F = np.asarray(mesh.faces, np.int64) + first
+    M = np.asarray(mesh.face_markers, np.int64)
+    with open(stem + ".face", "w") as f:
+        f.write(f"{len(F)} 1\n")
+        for i, (row, m) in enumerate(zip(F.tolist(), M.tolist())):
+            f.write(f"{i + first} {row[0]} {row[1]} {row[2]} {m}\n")
+    paths.append(stem + ".face")
+    return paths
