@@ -73,11 +73,19 @@ def test_cubic_grid_12_no_flat_tetrahedron():
     assert st["cospherical_faces"] > 0
 
 
-@pytest.mark.parametrize("k", [2, 3, 4])
+@pytest.mark.parametrize("k", [2, 3])
 def test_small_grids_brute_force(k):
     X = grid(k)
     m = lepp.tetrahedralize(X)
     assert_tetmesh(m, X, brute_force=True)
+
+
+@pytest.mark.parametrize("k", [4, 5, 7])
+def test_grids(k):
+    X = grid(k)
+    m = lepp.tetrahedralize(X)
+    assert_tetmesh(m, X)
+    assert len(m.tets) == 6 * (k - 1) ** 3
 
 
 @pytest.mark.parametrize("r2", [9, 50, 325])

@@ -50,6 +50,9 @@ def _lifted_sign(P, ids, eps):
     return (d > 0) - (d < 0)
 
 
+ID = np.arange(64, dtype=np.int32)   # the perturbation order: by vertex number here
+
+
 def _positive(P, a, b, c, d):
     return (b, a, c, d) if vol6(P, a, b, c, d) < 0 else (a, b, c, d)
 
@@ -78,7 +81,7 @@ def test_unperturbed_sign_is_the_lifted_determinant():
         a, b, c, d = _positive(P, a, b, c, d)
         s0 = _lifted_sign(P, (b, a, c, d, e), 0)
         if s0 != 0:
-            assert in_sphere(P, a, b, c, d, e) == s0
+            assert in_sphere(P, ID, a, b, c, d, e) == s0
             checked += 1
     assert checked > 100
 
@@ -104,7 +107,7 @@ def test_perturbation_matches_explicit_eps(seed):
         assert _lifted_sign(P, (b, a, c, d, e), 0) == 0     # cospherical
         expect = _lifted_sign(P, (b, a, c, d, e), eps)
         assert expect != 0
-        assert in_sphere(P, a, b, c, d, e) == expect
+        assert in_sphere(P, ID, a, b, c, d, e) == expect
         checked += 1
     assert checked > 20
 
@@ -123,7 +126,7 @@ def test_perturbation_with_coplanar_fifth_point():
             a, b, c, d = _positive(P, face[0], face[1], face[2], top)
             expect = _lifted_sign(P, (b, a, c, d, e), eps)
             assert expect != 0
-            assert in_sphere(P, a, b, c, d, e) == expect
+            assert in_sphere(P, ID, a, b, c, d, e) == expect
 
 
 def test_perturbation_is_consistent_across_a_face():
@@ -135,8 +138,8 @@ def test_perturbation_is_consistent_across_a_face():
     P[[3, 11]] = [[0.25, 0.5, 2], [-0.5, 0.125, -3]]
     for e in (1, 4, 6, 10):
         face = [v for v in (1, 4, 6, 10) if v != e]
-        up = in_sphere(P, *_positive(P, *face, 3), e)
-        down = in_sphere(P, *_positive(P, *face, 11), e)
+        up = in_sphere(P, ID, *_positive(P, *face, 3), e)
+        down = in_sphere(P, ID, *_positive(P, *face, 11), e)
         assert up == down
 
 

@@ -58,12 +58,15 @@ class _Delaunay3:
     capacities (tests/test_tet_delaunay.py builds with tiny ones).
     """
 
-    def __init__(self, X, tets_cap=None, cavity_cap=256, hash_bits=10):
+    def __init__(self, X, order, tets_cap=None, cavity_cap=256, hash_bits=10):
+        """X (n, 3) the points, `order` their insertion order (input indices): vertex
+        FIRST + i is X[order[i]]."""
         n = len(X) + FIRST
         if tets_cap is None:
             tets_cap = int(6.8 * len(X)) + 64   # uniform random points: about 6.5 n
         self.S = new_state(n, max(int(tets_cap), 5))
-        self.S.P[FIRST:] = X
+        self.S.P[FIRST:] = X[order]
+        self.S.ID[FIRST:] = order
         self.W = new_work(len(self.S.ALIVE), max(int(cavity_cap), 1), max(int(hash_bits), 1))
         self.CT = np.zeros(CT_SIZE, np.int64)
         self.grown = 0
@@ -121,8 +124,7 @@ class _Delaunay3:
     def result(self, n_input):
         """(tets, neighbors, faces) with input numbering, and the counters."""
         S, CT = self.S, self.CT
-        vmap = np.arange(-FIRST, len(S.P) - FIRST, dtype=np.int32)
-        vmap[:FIRST] = -1
+        vmap = S.ID
         tets, nbr = compact(S.T, S.NB, S.ALIVE, int(CT[CT_SLOTS]), vmap)
         ti, k = np.nonzero(nbr < 0)
         faces = tets[ti[:, None], OUT[k]].astype(np.int32)
@@ -154,9 +156,9 @@ def tetrahedralize(points, facets=None, *, _capacity=None):
     X = _as_points(points)
     n = len(X)
     cap = tuple(_capacity) if _capacity is not None else ()
-    eng = _Delaunay3(X, *cap)
-    order = insertion_order(X).astype(np.int64) + FIRST
-    rest = eng.start(order)
+    order = insertion_order(X)
+    eng = _Delaunay3(X, order, *cap)
+    rest = eng.start(np.arange(FIRST, FIRST + n, dtype=np.int64))
     eng.insert(rest)
     tets, nbr, faces = eng.result(n)
     CT = eng.CT
@@ -164,12 +166,10 @@ def tetrahedralize(points, facets=None, *, _capacity=None):
               "inserted": int(CT[CT_INSERTED]) + 4,
               "walk_steps": int(CT[CT_WALK]), "cavity_tets": int(CT[CT_CAVITY]),
               "walk_scans": int(CT[CT_SCANS]), "regrown": eng.grown}
-    dup = eng.S.DUP[FIRST:]
     if int(CT[CT_DUPLICATES]):
-        rep = np.arange(n, dtype=np.int64)
-        d = np.flatnonzero(dup >= 0)
-        rep[d] = dup[d] - FIRST
         # a duplicate of a duplicate cannot happen: duplicates are never inserted
-        report["duplicates"] = {int(i): int(rep[i]) for i in d}
+        d = np.flatnonzero(eng.S.DUP >= 0)
+        ID = eng.S.ID
+        report["duplicates"] = dict(sorted((int(ID[v]), int(ID[eng.S.DUP[v]])) for v in d))
     return TetMesh(points=X, tets=tets, neighbors=nbr, faces=faces,
                    face_markers=np.ones(len(faces), np.int32), report=report)

@@ -219,7 +219,7 @@ def locate(P, T, NB, p, start, limit):
 
 
 @njit(refcount=False)
-def locate_scan(P, T, NB, ALIVE, p, n_slots):
+def locate_scan(P, ID, T, NB, ALIVE, p, n_slots):
     """Brute-force location (the fallback of locate); same result."""
     for t in range(n_slots):
         if ALIVE[t] == 0 or inf_slot(T, t) >= 0:
@@ -233,7 +233,7 @@ def locate_scan(P, T, NB, ALIVE, p, n_slots):
                 vol6(P, v0, v1, p, v3) >= 0.0 and vol6(P, v0, v1, v2, p) >= 0.0):
             return t
     for t in range(n_slots):
-        if ALIVE[t] == 1 and inf_slot(T, t) >= 0 and conflict(P, T, NB, t, p):
+        if ALIVE[t] == 1 and inf_slot(T, t) >= 0 and conflict(P, ID, T, NB, t, p):
             return t
     return -1
 
@@ -246,6 +246,7 @@ def dig_cavity(S, W, CT, p, t0):
     too small (CT[CT_NEED] / CT[CT_NEED_HASH] the sizes asked for; nothing was changed
     but marks)."""
     P = S.P
+    ID = S.ID
     T = S.T
     NB = S.NB
     MK = W.MK
@@ -255,8 +256,8 @@ def dig_cavity(S, W, CT, p, t0):
     BO = W.BO
     stamp = CT[CT_STAMP] + 1
     CT[CT_STAMP] = stamp
-    IN = 2 * stamp + 1
-    NOT = 2 * stamp + 2
+    IN = 1
+    NOT = 2
     capc = CAV.shape[0]
     capb = BK.shape[0]
     MK[t0] = IN
@@ -275,9 +276,10 @@ def dig_cavity(S, W, CT, p, t0):
             if m == IN:
                 continue
             if m != NOT:
-                if conflict(P, T, NB, u, p):
+                if conflict(P, ID, T, NB, u, p):
                     if ncav == capc:
                         CT[CT_NEED] = 2 * capc
+                        _unmark(MK, CAV, ncav, BO, nbf, u)
                         return ncav, nbf, NEED_WORK
                     MK[u] = IN
                     CAV[ncav] = u
@@ -286,6 +288,7 @@ def dig_cavity(S, W, CT, p, t0):
                 MK[u] = NOT
             if nbf == capb:
                 CT[CT_NEED] = 2 * capb
+                _unmark(MK, CAV, ncav, BO, nbf, u)
                 return ncav, nbf, NEED_WORK
             q = 4 * nbf
             BV[q] = T[b]
@@ -296,10 +299,23 @@ def dig_cavity(S, W, CT, p, t0):
             BK[nbf] = k
             BO[nbf] = f
             nbf += 1
+    _unmark(MK, CAV, ncav, BO, nbf, -1)
     if 3 * nbf > W.HK.shape[0]:
         CT[CT_NEED_HASH] = 3 * nbf
         return ncav, nbf, NEED_WORK
     return ncav, nbf, OK
+
+
+@njit(refcount=False)
+def _unmark(MK, CAV, ncav, BO, nbf, extra):
+    """Clear the marks of a cavity search: its tetrahedra, those across its boundary
+    faces and `extra` (a tetrahedron marked but not listed, or -1)."""
+    for i in range(ncav):
+        MK[CAV[i]] = 0
+    for i in range(nbf):
+        MK[BO[i] >> 2] = 0
+    if extra >= 0:
+        MK[extra] = 0
 
 
 # --------------------------------------------------------------------------- insertion
@@ -324,7 +340,7 @@ def insert_points(S, W, CT, order):
         CT[CT_WALK] += steps
         if t < 0:
             CT[CT_SCANS] += 1
-            t = locate_scan(P, T, NB, S.ALIVE, p, CT[CT_SLOTS])
+            t = locate_scan(P, S.ID, T, NB, S.ALIVE, p, CT[CT_SLOTS])
             if t < 0:
                 CT[CT_POS] = i
                 return FAILED

@@ -8,15 +8,17 @@ of the state arrays.  Conventions::
 
 Symbolic perturbation (no flat tetrahedra, ever).  Cospherical points (a cubic grid,
 points on a sphere) make the Delaunay tetrahedralization ambiguous; the engine resolves
-every tie as if each vertex v were lifted to ``|v|^2 + eps^(N - v)`` for an infinitesimal
-eps > 0 (the vertex with the larger id moves most), the weighted (regular) triangulation
+every tie as if each vertex v were lifted to ``|v|^2 + eps^(N - ID[v])`` for an
+infinitesimal eps > 0, ID[v] the input index of v (the vertex later in the input moves
+most; the engine numbers vertices in insertion order for memory locality, ID keeps the
+perturbation a function of the input alone), the weighted (regular) triangulation
 of Edelsbrunner and Muecke's simulation of simplicity, applied to the lifting only.  The
 point coordinates are not perturbed, and a regular triangulation is a triangulation:
 every cell has four affinely independent vertices.  Writing the insphere determinant of
 (A, B, C, D, E) as the 5 x 5 determinant with rows (x, y, z, w, 1), w the lifted
 coordinate, it is linear in the w column, so
 
-    perturbed = insphere(A..E) + sum_r eps^(N - id_r) (-1)^r orient3d(the other four rows)
+    perturbed = insphere(A..E) + sum_r eps^(N - ID_r) (-1)^r orient3d(the other four rows)
 
 (r = 1..5 the row; the cofactor of row r, column 4 is (-1)^(r+4) times the minor, and
 the minor with rows (x, y, z, 1) is orient3d).  Its sign is that of the first nonzero
@@ -51,7 +53,7 @@ def _o3(P, a, b, c, d):
 
 
 @njit(refcount=False)
-def _perturbed(P, r1, r2, r3, r4, r5):
+def _perturbed(P, ID, r1, r2, r3, r4, r5):
     """Sign (+1 / -1) of the perturbed insphere(r1..r5) when the exact one is zero;
     orient3d(r1, r2, r3, r4) > 0 is required."""
     # rows in decreasing order of vertex id: at most 5 rounds, each picks the largest
@@ -63,7 +65,7 @@ def _perturbed(P, r1, r2, r3, r4, r5):
         for r in range(5):
             if done & (1 << r):
                 continue
-            v = r1 if r == 0 else r2 if r == 1 else r3 if r == 2 else r4 if r == 3 else r5
+            v = ID[r1 if r == 0 else r2 if r == 1 else r3 if r == 2 else r4 if r == 3 else r5]
             if v > bid:
                 bid = v
                 best = r
@@ -87,7 +89,7 @@ def _perturbed(P, r1, r2, r3, r4, r5):
 
 
 @njit(refcount=False)
-def in_sphere(P, a, b, c, d, e):
+def in_sphere(P, ID, a, b, c, d, e):
     """+1 if e is inside the circumsphere of the positive tetrahedron (a, b, c, d), -1 if
     outside, ties broken by the symbolic perturbation (never 0)."""
     # Shewchuk's insphere wants orient3d(first four) > 0: (b, a, c, d)
@@ -98,11 +100,11 @@ def in_sphere(P, a, b, c, d, e):
         return 1
     if s < 0.0:
         return -1
-    return _perturbed(P, b, a, c, d, e)
+    return _perturbed(P, ID, b, a, c, d, e)
 
 
 @njit(refcount=False)
-def conflict(P, T, NB, t, p):
+def conflict(P, ID, T, NB, t, p):
     """True if vertex p is in conflict with tetrahedron t (its perturbed circumsphere
     contains p; for an infinite one, see the module docstring)."""
     b = 4 * t
@@ -111,7 +113,7 @@ def conflict(P, T, NB, t, p):
     v2 = T[b + 2]
     v3 = T[b + 3]
     if v0 != INF and v1 != INF and v2 != INF and v3 != INF:
-        return in_sphere(P, v0, v1, v2, v3, p) > 0
+        return in_sphere(P, ID, v0, v1, v2, v3, p) > 0
     if v0 == INF:
         o = vol6(P, p, v1, v2, v3)
         k = 0
@@ -129,4 +131,4 @@ def conflict(P, T, NB, t, p):
     if o < 0.0:
         return False
     u = 4 * (NB[b + k] >> 2)
-    return in_sphere(P, T[u], T[u + 1], T[u + 2], T[u + 3], p) > 0
+    return in_sphere(P, ID, T[u], T[u + 1], T[u + 2], T[u + 3], p) > 0

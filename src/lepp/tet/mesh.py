@@ -21,12 +21,15 @@ A tetrahedralization lives in flat arrays (the 2D half-edge layout, one dimensio
     ALIVE[t]  uint8  1 while slot t holds a tetrahedron
     DUP[v]    int32  the vertex v coincides with (exact duplicate, not inserted), else NONE
     P[v]      float64 (., 3) coordinates
+    ID[v]     int32  the input index of v (vertices are numbered in insertion order, so
+                     that vertices near in space are near in memory; ID orders the
+                     symbolic perturbation and maps the result back to the input)
 
 The hull is closed by an *infinite vertex*, INF = 0: every hull triangle (a, b, c) is the
 face of one infinite tetrahedron (a, b, c, INF), so every face has a twin and the mesh has
 no boundary while it is built.  An infinite tetrahedron is stored so that replacing INF by
 any point strictly beyond its hull triangle gives positive volume.  Input vertex i is
-vertex i + 1 (FIRST = 1).
+vertex FIRST + (its position in the insertion order), FIRST = 1.
 
 Faces of a tetrahedron seen from outside: the vertices ``OUT[k]`` of face k, in that
 order, are counter-clockwise seen from the side away from vertex k (the right-hand normal
@@ -43,7 +46,7 @@ from .._jit import njit
 from .._codes import NONE
 
 INF = 0        # the infinite vertex
-FIRST = 1      # internal id of input vertex 0
+FIRST = 1      # internal id of the first vertex inserted
 
 # face k seen from outside: (OUT[k][0], OUT[k][1], OUT[k][2], k) is an odd permutation
 OUT = np.array([[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]], np.int64)
@@ -72,6 +75,7 @@ class TetState(NamedTuple):
     VT: np.ndarray
     ALIVE: np.ndarray
     DUP: np.ndarray
+    ID: np.ndarray
 
 
 class TetWork(NamedTuple):
@@ -106,13 +110,14 @@ def new_state(n_vertices_cap, n_tets_cap):
                     NB=np.full(4 * n_tets_cap, NONE, np.int32),
                     VT=np.full(n_vertices_cap, NONE, np.int32),
                     ALIVE=np.zeros(n_tets_cap, np.uint8),
-                    DUP=np.full(n_vertices_cap, NONE, np.int32))
+                    DUP=np.full(n_vertices_cap, NONE, np.int32),
+                    ID=np.full(n_vertices_cap, NONE, np.int32))
 
 
 def new_work(n_tets_cap, cavity_cap, hash_bits):
     """Work arrays for cavities of up to `cavity_cap` tetrahedra and boundary faces."""
     h = 1 << int(hash_bits)
-    return TetWork(MK=np.zeros(n_tets_cap, np.int32),
+    return TetWork(MK=np.zeros(n_tets_cap, np.uint8),
                    FREE=np.zeros(n_tets_cap, np.int32),
                    CAV=np.zeros(cavity_cap, np.int32),
                    BV=np.zeros(4 * cavity_cap, np.int32),
