@@ -173,7 +173,7 @@ def locate(P, T, NB, p, start, limit):
     py = P[p, 1]
     pz = P[p, 2]
     prev = -1
-    seed = np.uint32(2463534242)
+    seed = np.int64(2463534242)   # 32-bit xorshift kept in an int64 (the same in Python)
     steps = 0
     while steps < limit:
         steps += 1
@@ -182,10 +182,10 @@ def locate(P, T, NB, p, start, limit):
         v1 = T[b + 1]
         v2 = T[b + 2]
         v3 = T[b + 3]
-        seed ^= seed << np.uint32(13)
-        seed ^= seed >> np.uint32(17)
-        seed ^= seed << np.uint32(5)
-        r = np.int64(seed & np.uint32(3))
+        seed ^= (seed << 13) & 0xFFFFFFFF
+        seed ^= seed >> 17
+        seed ^= (seed << 5) & 0xFFFFFFFF
+        r = seed & 3
         nxt = -1
         for kk in range(4):
             k = (r + kk) & 3

@@ -4,16 +4,11 @@ This module only cares about topology: it never reads a coordinate.  The callers
 (tet/delaunay.py) decide with predicates which tetrahedra form a cavity and hand over
 its boundary faces.
 """
+import numpy as np
+
 from .._jit import njit
 from .._codes import NONE
 from .mesh import INF, CT_SLOTS, CT_FREE, CT_LAST, CT_STAMP
-
-
-@njit(refcount=False)
-def _edge_key(u, v):
-    if u > v:
-        u, v = v, u
-    return (u << 32) | v
 
 
 @njit(refcount=False)
@@ -22,9 +17,11 @@ def _link_by_edge(NB, HK, HV, HS, stamp, u, v, f):
     is the other new face with that edge.  The first of the two is parked in the hash
     table, the second links both.  Returns False if the table is full (cannot happen
     when the caller sized it to at least twice the number of edges)."""
-    key = _edge_key(np_int(u), np_int(v))
+    a = np.int64(min(u, v))
+    b = np.int64(max(u, v))
+    key = (a << 31) | b                      # vertex ids < 2^31: no overflow
     mask = HK.shape[0] - 1
-    h = ((key * 0x2545F4914F6CDD1D) >> 29) & mask
+    h = ((a * 73856093) ^ (b * 19349663)) & mask
     for _ in range(HK.shape[0]):
         if HS[h] != stamp:
             HS[h] = stamp
@@ -39,11 +36,6 @@ def _link_by_edge(NB, HK, HV, HS, stamp, u, v, f):
             return True
         h = (h + 1) & mask
     return False
-
-
-@njit(refcount=False)
-def np_int(x):
-    return x + 0
 
 
 @njit(refcount=False)
@@ -127,7 +119,7 @@ def fill_cavity(S, W, CT, p, ncav, nbf):
     BK = W.BK
     BO = W.BO
     FREE = W.FREE
-    stamp = np_int(CT[CT_STAMP])
+    stamp = CT[CT_STAMP]
     s = NONE
     for i in range(nbf):
         if i < ncav:
@@ -136,7 +128,7 @@ def fill_cavity(S, W, CT, p, ncav, nbf):
             CT[CT_FREE] -= 1
             s = FREE[CT[CT_FREE]]
         else:
-            s = np_int(CT[CT_SLOTS])
+            s = CT[CT_SLOTS]
             CT[CT_SLOTS] += 1
         base = 4 * s
         k = BK[i]
