@@ -375,16 +375,6 @@ def insert_points(S, W, CT, order):
 
 # --------------------------------------------------------------------------- output
 @njit
-def count_finite(T, ALIVE, n_slots):
-    """Number of live finite tetrahedra among the first n_slots slots."""
-    c = 0
-    for t in range(n_slots):
-        if ALIVE[t] == 1 and inf_slot(T, t) < 0:
-            c += 1
-    return c
-
-
-@njit
 def compact(T, NB, ALIVE, n_slots, vmap):
     """The live finite tetrahedra in slot order as (tets (m, 4), neighbors (m, 4)):
     vertex ids mapped through vmap, a neighbour across a hull triangle -1."""
