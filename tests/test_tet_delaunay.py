@@ -53,12 +53,10 @@ def test_random(n, seed):
     X = np.random.default_rng(seed).random((n, 3))
     m = lepp.tetrahedralize(X)
     assert_tetmesh(m, X)
-    # points in general position: the Delaunay tetrahedralization is unique, so its size
-    # is fixed by Euler's relation: t = n_edges - n - n_hull_faces / 2 ... checked as
-    # the classic identity 2 t = 2 (E - n) - F_hull relation's consequence below
+    # the tets triangulate a 3-ball: Euler's relation n - E + F - t = 1, F counted from
+    # 4 t = 2 F - F_hull (every interior face in two tets, every hull face in one)
     E = np.unique(np.sort(m.tets[:, [[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]]]
                           .reshape(-1, 2), axis=1), axis=0)
-    # Euler for a triangulated 3-ball: n - E + F - t = 1, with 4t = 2F - F_hull
     F = (4 * len(m.tets) + len(m.faces)) // 2
     assert n - len(E) + F - len(m.tets) == 1
 

@@ -121,7 +121,7 @@ class _Delaunay3:
                             HK=np.zeros(h, np.int64), HV=np.zeros(h, np.int32),
                             HS=np.zeros(h, np.int32))
 
-    def result(self, n_input):
+    def result(self):
         """(tets, neighbors, faces) with input numbering, and the counters."""
         S, CT = self.S, self.CT
         vmap = S.ID
@@ -160,7 +160,7 @@ def tetrahedralize(points, facets=None, *, _capacity=None):
     eng = _Delaunay3(X, order, *cap)
     rest = eng.start(np.arange(FIRST, FIRST + n, dtype=np.int64))
     eng.insert(rest)
-    tets, nbr, faces = eng.result(n)
+    tets, nbr, faces = eng.result()
     CT = eng.CT
     report = {"n_input": n, "n_tets": len(tets), "n_hull_faces": len(faces),
               "inserted": int(CT[CT_INSERTED]) + 4,

@@ -243,8 +243,8 @@ def locate_scan(P, ID, T, NB, ALIVE, p, n_slots):
 def dig_cavity(S, W, CT, p, t0):
     """The cavity of p grown from t0 (in conflict with p) into W.CAV, its boundary faces
     into W.BV / BK / BO.  Returns (ncav, nbf, code): code NEED_WORK if a work array is
-    too small (CT[CT_NEED] / CT[CT_NEED_HASH] the sizes asked for; nothing was changed
-    but marks)."""
+    too small (CT[CT_NEED] / CT[CT_NEED_HASH] the sizes asked for; nothing was changed:
+    the marks are cleared on every return)."""
     P = S.P
     ID = S.ID
     T = S.T

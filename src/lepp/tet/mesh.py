@@ -54,7 +54,7 @@ OUT = np.array([[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]], np.int64)
 # named slots of the counter array CT shared by the kernels and the driver
 CT_SLOTS = 0      # slots used so far (high-water mark): t < CT[CT_SLOTS]
 CT_FREE = 1       # number of free slots listed in W.FREE[:CT[CT_FREE]]
-CT_STAMP = 2      # cavity stamp: tetrahedra marked in the current cavity search
+CT_STAMP = 2      # number of cavity searches: stamps the edge hash entries (HS)
 CT_LAST = 3       # a live tetrahedron near the last inserted vertex (walk start)
 CT_POS = 4        # next position in the insertion order (the kernel resumes there)
 CT_INSERTED = 5   # vertices inserted
@@ -81,8 +81,8 @@ class TetState(NamedTuple):
 class TetWork(NamedTuple):
     """Work arrays of one insertion, owned (and grown) by the driver.
 
-    MK     int32 (t_cap)   cavity marks: 2 s + 1 in the cavity of search s, 2 s + 2 tested
-                           and not in it (s = CT[CT_STAMP]); stale values mean untested
+    MK     uint8 (t_cap)   cavity marks: 1 in the cavity, 2 tested and not in it; every
+                           search clears its marks before it returns (all 0 between searches)
     FREE   int32 (t_cap)   free slots (a stack)
     CAV    int32 (c)       the tetrahedra of the cavity
     BV     int32 (4 b)     the new tetrahedron of each boundary face of the cavity
