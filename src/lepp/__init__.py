@@ -2,8 +2,7 @@
 from .errors import InputError
 from .trimesh import TriMesh
 from .mesh2d import triangulate
-from .tetmesh import TetMesh
-from .mesh3d import tetrahedralize
+from .mesh3d import TetMesh, tetrahedralize
 from .io import read
 
 __version__ = "0.1.0"
