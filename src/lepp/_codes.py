@@ -32,3 +32,7 @@ WALK_FAILED = 12   # the walk gave up (the caller falls back to a scan)
 LAWSON_AROUND = 0  # half-edges opposite a new vertex; a flip pushes the 2 new ones
 LAWSON_STAR = 1    # half-edges; a flip pushes the 4 outer edges of the pair
 LAWSON_PAIRS = 2   # vertex pairs (u, v) stored flat; a flip pushes the 4 outer edges
+
+# --- the 3D engine (tet/): OK, FULL, DUPLICATE and FAILED as above, and -------------
+NEED_WORK = 13     # a cavity outgrew the work arrays: the driver grows them and resumes
+DEGENERATE = 14    # no four affinely independent vertices (all coplanar): nothing to build
