@@ -3,6 +3,9 @@ from .errors import InputError
 from .trimesh import TriMesh
 from .mesh2d import triangulate
 from .io import read
+from .plc import PLC, validate as validate_plc
+from .surface import SurfaceMesh, triangulate_surface
 
 __version__ = "0.1.0"
-__all__ = ["triangulate", "read", "TriMesh", "InputError", "__version__"]
+__all__ = ["triangulate", "read", "TriMesh", "InputError", "__version__",
+           "PLC", "validate_plc", "SurfaceMesh", "triangulate_surface"]
