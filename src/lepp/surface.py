@@ -206,7 +206,8 @@ def triangulate_surface(vertices, facets=None, *, min_angle=None, max_area=None,
         for e in facet_edges[f]:
             edge_facets[e].append(f)
     edge_pts = [[] for _ in range(ne)]    # (t, vertex) sorted by t
-    pts = [P0]
+    buf = {"X": np.empty((max(2 * n0, 1024), 3))}   # the points, grown by doubling
+    buf["X"][:n0] = P0
     npts = n0
     frames = [_Frame(plc, f) for f in range(nf)]
     facet_vertices = [np.unique(np.concatenate(plc.rings(f))) for f in range(nf)]
@@ -259,7 +260,18 @@ def triangulate_surface(vertices, facets=None, *, min_angle=None, max_area=None,
     facet_area = np.bincount(plc.triangle_facets, tri_area, minlength=nf)
 
     def coords():
-        return np.concatenate(pts) if len(pts) > 1 else pts[0]
+        return buf["X"]
+
+    def add_points(Y):
+        nonlocal npts
+        X = buf["X"]
+        if npts + len(Y) > len(X):
+            Z = np.empty((max(2 * len(X), npts + len(Y)), 3))
+            Z[:npts] = X[:npts]
+            buf["X"] = X = Z
+        X[npts:npts + len(Y)] = Y
+        npts += len(Y)
+        return npts - len(Y)
 
     def mesh_facet(f, X):
         nonlocal npts, edge_dev, plane_dev, calls
@@ -302,9 +314,8 @@ def triangulate_surface(vertices, facets=None, *, min_angle=None, max_area=None,
             interior = new[on_edge[new] < 0]
             if len(interior):
                 Xi = fr.lift(m.points[interior])
-                gid[interior] = np.arange(npts, npts + len(interior))
-                pts.append(Xi)
-                npts += len(interior)
+                first = add_points(Xi)
+                gid[interior] = np.arange(first, first + len(interior))
                 d = np.abs((Xi - fr.o) @ fr.n)
                 plane_dev = max(plane_dev, float(d.max()) / _diam(P0[base]))
             for q in new[on_edge[new] >= 0]:
@@ -314,9 +325,7 @@ def triangulate_surface(vertices, facets=None, *, min_angle=None, max_area=None,
                 w = ub - ua
                 t = float((m.points[q] - ua) @ w / (w @ w))
                 Xq = P0[a] + t * (P0[b] - P0[a])
-                gid[q] = npts
-                pts.append(Xq.reshape(1, 3))
-                npts += 1
+                gid[q] = add_points(Xq.reshape(1, 3))
                 edge_pts[e].append((t, int(gid[q])))
                 added_edge.add(e)
                 ab = P0[b] - P0[a]
@@ -349,7 +358,7 @@ def triangulate_surface(vertices, facets=None, *, min_angle=None, max_area=None,
         quality = False
         for f in dirty:
             mesh_facet(f, coords())
-    X = coords()
+    X = coords()[:npts]
     # compact: PLC vertices first, then the added points still in use
     Ts = [result[f][0] for f in range(nf)]
     TF = np.concatenate([np.full(len(t), f) for f, t in enumerate(Ts)])
