@@ -67,7 +67,7 @@ class SurfaceMesh:
     def write(self, path, **kwargs):
         """Write the surface: .stl (binary; ``ascii=True`` for text), .obj, .ply (binary
         little-endian; ``ascii=True``), .off, or any meshio format (.vtu, ...)."""
-        from .io.surface_write import write_surface
+        from .io.formats3d import write_surface
         return write_surface(self, path, **kwargs)
 
     def plot(self, ax=None, **kwargs):

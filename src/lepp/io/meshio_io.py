@@ -25,7 +25,8 @@ Physical tags (gmsh)
 ``read(path)``
     .poly / .node / .geojson / .json: a PSLG dict for lepp.triangulate; .ele (with the
     .node, and the .poly if there is one, beside it) or any meshio-readable mesh: a
-    TriMesh.
+    TriMesh.  3D inputs (.off, .stl, .obj, .ply, .smesh, a .poly of dimension 3, a
+    meshio file of 3D surface cells): a PLC dict (lepp.io.formats3d).
 """
 import os
 
@@ -350,10 +351,14 @@ def write(mesh, path, *, gmsh_version="4.1", **kwargs):
 
 # --------------------------------------------------------------------------- read
 def read(path):
-    """A PSLG dict (.poly, .node, .geojson, .json) or a TriMesh (.ele, meshio formats)."""
+    """A PSLG dict (.poly, .node, .geojson, .json), a TriMesh (.ele, meshio formats), or
+    a PLC dict for 3D inputs (see the module docstring)."""
     path = os.fspath(path)
     stem, ext = os.path.splitext(path)
     ext = ext.lower()
+    from .formats3d import is_3d, read_3d, meshio_is_surface, from_meshio_surface
+    if is_3d(path):
+        return read_3d(path)
     if ext == ".poly":
         from .poly import read_poly
         return read_poly(path)
@@ -385,6 +390,8 @@ def read(path):
         if not msg or isinstance(exc, SystemExit):
             msg = " ".join(chatter.getvalue().split()) or type(exc).__name__
         raise InputError(f"{path}: cannot read the mesh ({msg})") from None
+    if meshio_is_surface(m):
+        return from_meshio_surface(m)
     return from_meshio(m)
 
 
