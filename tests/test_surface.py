@@ -82,3 +82,21 @@ def test_bad_input_is_an_input_error():
         lepp.triangulate_surface(V, F[:-1], min_angle=25)
     with pytest.raises(lepp.InputError, match="size"):
         lepp.triangulate_surface(V, F, size=0.1)
+
+
+@pytest.mark.parametrize("min_angle", [20, 25, 30])
+def test_single_triangle_facets_are_kept(min_angle):
+    """triangulate_surface keeps a one-triangle facet without calling the 2D engine when
+    no area bound asks for more; the engine must agree (corners of a lone triangle are
+    input corners, exempt when small)."""
+    rng = np.random.default_rng(min_angle)
+    for _ in range(300):
+        V = rng.random((3, 2))
+        if abs(np.cross(np.append(V[1] - V[0], 0), np.append(V[2] - V[0], 0))[2]) < 1e-6:
+            continue
+        m = lepp.triangulate(V, [[0, 1], [1, 2], [2, 0]], min_angle=min_angle,
+                             variant="ordered")
+        assert len(m.points) == 3 and len(m.triangles) == 1
+        m = lepp.triangulate(V, [[0, 1], [1, 2], [2, 0]], min_angle=min_angle,
+                             max_area=1.0, variant="ordered")
+        assert len(m.points) == 3 and len(m.triangles) == 1

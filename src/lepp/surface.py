@@ -231,9 +231,12 @@ def triangulate_surface(vertices, facets=None, *, min_angle=None, max_area=None,
         tri_of = np.full(nf, -1)
         tri_of[plc.triangle_facets] = np.arange(len(plc.triangles))
         TT = plc.triangles[tri_of[idx]]
+        # A one-triangle facet with no point on its edges comes back from the 2D engine
+        # unchanged under the angle criterion: its corners are input corners, so a
+        # smallest angle below min_angle is an exempt input angle (tri/criteria.py);
+        # tests/test_surface.py::test_single_triangle_facets_are_kept holds the engine
+        # to this.  Only its area may call for refinement.
         ok = np.ones(len(idx), bool)
-        if min_angle is not None:
-            ok &= _min_angles_3d(P0, TT) >= float(min_angle) + 1e-6
         if max_area is not None:
             a2 = np.linalg.norm(np.cross(P0[TT[:, 1]] - P0[TT[:, 0]],
                                          P0[TT[:, 2]] - P0[TT[:, 0]]), axis=1)
@@ -241,8 +244,12 @@ def triangulate_surface(vertices, facets=None, *, min_angle=None, max_area=None,
         if criterion != "angle":
             ok[:] = False
         good[idx] = ok
-        for f, t in zip(idx[ok], TT[ok]):
-            result[f] = (t.reshape(1, 3), {}, True)
+        small_tri = (_min_angles_3d(P0, TT) < float(min_angle) if min_angle is not None
+                     else np.zeros(len(TT), bool))
+        none = {}
+        small = {"exempt_triangles": {"input_angle": [0]}, "small_input_angle_triangles": [0]}
+        for f, t, sm in zip(idx[ok], TT[ok], small_tri[ok]):
+            result[f] = (t.reshape(1, 3), small if sm else none, True)
             used[f] = 0
             fast += 1
 
