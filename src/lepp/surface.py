@@ -325,19 +325,27 @@ def triangulate_surface(vertices, facets=None, *, min_angle=None, max_area=None,
                 gid[interior] = np.arange(first, first + len(interior))
                 d = np.abs((Xi - fr.o) @ fr.n)
                 plane_dev = max(plane_dev, float(d.max()) / _diam(P0[base]))
-            for q in new[on_edge[new] >= 0]:
-                e = int(on_edge[q])
-                a, b = int(E[e, 0]), int(E[e, 1])
-                ua, ub = fr.uv(P0[[a, b]])
+            q = new[on_edge[new] >= 0]
+            if len(q):
+                e = on_edge[q]
+                A, B = P0[E[e, 0]], P0[E[e, 1]]
+                ua, ub = fr.uv(A), fr.uv(B)
                 w = ub - ua
-                t = float((m.points[q] - ua) @ w / (w @ w))
-                Xq = P0[a] + t * (P0[b] - P0[a])
-                gid[q] = add_points(Xq.reshape(1, 3))
-                edge_pts[e].append((t, int(gid[q])))
-                added_edge.add(e)
-                ab = P0[b] - P0[a]
-                dist = np.linalg.norm(np.cross(Xq - P0[a], ab)) / (ab @ ab)
-                edge_dev = max(edge_dev, float(dist))
+                t = np.sum((m.points[q] - ua) * w, axis=1) / np.sum(w * w, axis=1)
+                ab = B - A
+                Xq = A + t[:, None] * ab
+                first = add_points(Xq)
+                gid[q] = np.arange(first, first + len(q))
+                for ee, tt, g in zip(e.tolist(), t.tolist(), gid[q].tolist()):
+                    edge_pts[ee].append((tt, g))
+                added_edge.update(e.tolist())
+                # distance from the edge line, relative to the edge length
+                r = Xq - A
+                cr = np.stack([r[:, 1] * ab[:, 2] - r[:, 2] * ab[:, 1],
+                               r[:, 2] * ab[:, 0] - r[:, 0] * ab[:, 2],
+                               r[:, 0] * ab[:, 1] - r[:, 1] * ab[:, 0]], axis=1)
+                dist = np.sqrt(np.sum(cr * cr, axis=1)) / np.sum(ab * ab, axis=1)
+                edge_dev = max(edge_dev, float(dist.max()))
             for e in added_edge:
                 edge_pts[e].sort()
         T = gid[m.triangles.astype(np.int64)]
