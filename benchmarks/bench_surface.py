@@ -111,7 +111,8 @@ def main():
     ap.add_argument("--angles", type=float, nargs="+", default=[25.0, 30.0])
     args = ap.parse_args()
     V, F = tessellated_box(2)
-    lepp.triangulate_surface(V, F, min_angle=25, merge_coplanar=True)   # warm-up (JIT)
+    lepp.triangulate_surface(V, F, min_angle=25, merge_coplanar=True)   # warm-up (JIT):
+    lepp.triangulate_surface(V, F, min_angle=25, max_area=0.1)          # both facet paths
     rows = []
     for name, (X, T), area in (("torus", torus(250, 200), None),
                                ("spheroid", geodesic_spheroid(args.freq), "half")):

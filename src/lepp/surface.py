@@ -209,8 +209,8 @@ def triangulate_surface(vertices, facets=None, *, min_angle=None, max_area=None,
     buf = {"X": np.empty((max(2 * n0, 1024), 3))}   # the points, grown by doubling
     buf["X"][:n0] = P0
     npts = n0
-    frames = [_Frame(plc, f) for f in range(nf)]
-    facet_vertices = [np.unique(np.concatenate(plc.rings(f))) for f in range(nf)]
+    frames = {}             # built when a facet is first meshed by the 2D engine
+    facet_vertices = {}
     used = [None] * nf                     # edge point counts a facet was meshed with
     result = [None] * nf                   # (triangles global, report, complete)
     opts = dict(min_angle=min_angle, max_area=max_area, variant=variant, point=point,
@@ -222,9 +222,12 @@ def triangulate_surface(vertices, facets=None, *, min_angle=None, max_area=None,
     fast = 0
 
     # triangle facets that need nothing: good shape, small enough, no size function
-    T_is_tri = np.array([len(facet_vertices[f]) == 3 and len(plc.rings(f)) == 1
-                         and plc.facet_hole_offsets[f] == plc.facet_hole_offsets[f + 1]
-                         for f in range(nf)])
+    nring = np.diff(plc.facet_rings)
+    first_len = np.diff(plc.ring_offsets)[np.minimum(plc.facet_rings[:-1],
+                                                     len(plc.ring_offsets) - 2)]
+    T_is_tri = ((nring == 1) & (first_len == 3)
+                & (np.diff(plc.facet_hole_offsets) == 0)
+                & (np.bincount(plc.triangle_facets, minlength=nf) == 1))
     good = np.zeros(nf, bool)
     if size is None and T_is_tri.any():
         idx = np.flatnonzero(T_is_tri)
@@ -282,6 +285,9 @@ def triangulate_surface(vertices, facets=None, *, min_angle=None, max_area=None,
 
     def mesh_facet(f, X):
         nonlocal npts, edge_dev, plane_dev, calls
+        if f not in frames:
+            frames[f] = _Frame(plc, f)
+            facet_vertices[f] = np.unique(np.concatenate(plc.rings(f)))
         fr = frames[f]
         base = facet_vertices[f]
         extra = [v for e in facet_edges[f] for _, v in edge_pts[e]]
