@@ -100,3 +100,22 @@ def test_single_triangle_facets_are_kept(min_angle):
         m = lepp.triangulate(V, [[0, 1], [1, 2], [2, 0]], min_angle=min_angle,
                              max_area=1.0, variant="ordered")
         assert len(m.points) == 3 and len(m.triangles) == 1
+
+
+def test_plot_and_meshio(tmp_path):
+    V, F, A = shapes3d.box()
+    s = lepp.triangulate_surface(V, F, min_angle=25, max_area=0.2)
+    mpl = pytest.importorskip("matplotlib")
+    mpl.use("Agg")
+    ax = s.plot()
+    assert len(ax.collections) == 1
+    meshio = pytest.importorskip("meshio")
+    m = s.to_meshio()
+    assert isinstance(m, meshio.Mesh) and np.array_equal(m.cells[0].data, s.triangles)
+
+
+def test_triangle_soup_fails_fast():
+    rng = np.random.default_rng(0)
+    V = rng.random((3000, 3))
+    with pytest.raises(lepp.InputError, match="open"):
+        lepp.triangulate_surface(V, np.arange(3000).reshape(-1, 3), min_angle=25)
