@@ -16,9 +16,10 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src"
 
 # layer of a module: packages by their name, top-level modules by theirs
-PACKAGES = {"predicates", "tri", "tet", "io", "compat", "report"}
+PACKAGES = {"predicates", "tri", "tet", "io", "compat", "report", "plc"}
 MODULES = {"_jit", "_codes", "errors", "quality", "trimesh", "mesh2d", "refine2d", "plot",
-           "examples", "cli", "options", "_optional", "quadratic", "tetmesh", "mesh3d"}
+           "examples", "cli", "options", "_optional", "quadratic", "tetmesh", "mesh3d",
+           "surface"}
 
 # who may import whom (a layer always may import itself).  From the bottom up:
 CORE_DRIVERS = {"_jit", "_codes", "errors", "predicates", "tri", "quality", "trimesh",
@@ -44,7 +45,9 @@ ALLOWED = {
     "mesh2d": CORE_DRIVERS,                             # the drivers call each other
     "refine2d": CORE_DRIVERS,
     "root": {"errors", "quality", "trimesh", "mesh2d", "refine2d", "io", "quadratic", "tetmesh",
-             "mesh3d"},
+             "mesh3d", "plc", "surface"},
+    "plc": {"_jit", "errors", "predicates", "mesh2d"},   # PLC input: validation, facets
+    "surface": {"errors", "quality", "plc", "mesh2d"},  # triangulate_surface
     "plot": {"errors", "quality", "trimesh", "_optional"},
     "io": {"errors", "quality", "trimesh", "mesh2d", "plot", "_optional"},
     "examples": {"errors", "io"},
@@ -56,7 +59,7 @@ ALLOWED = {
 }
 # edges allowed only inside a function: TriMesh's convenience methods (write, to_meshio,
 # plot) hand over to the front-ends that import trimesh themselves
-LAZY = {"trimesh": {"io", "plot"}}
+LAZY = {"trimesh": {"io", "plot"}, "surface": {"io", "plot"}}
 OPTIONAL = {"matplotlib", "meshio", "tqdm", "shapely", "h5py", "triangle", "PIL"}
 
 
