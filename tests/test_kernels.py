@@ -8,6 +8,7 @@ import pytest
 
 import lepp
 import lepp.mesh2d as M
+import lepp._driver as D
 from lepp import examples
 from lepp._codes import OK, FULL, LAWSON_STAR
 from lepp.tri.delaunay import lawson, legalize_all
@@ -93,7 +94,7 @@ def mesh_of(key):
 @pytest.fixture
 def tiny(monkeypatch):
     """Every driver buffer starts with one entry: every FULL path runs."""
-    monkeypatch.setattr(M, "INITIAL_CAPACITY", 1)
+    monkeypatch.setattr(D, "INITIAL_CAPACITY", 1)
 
 
 @pytest.mark.parametrize("key", sorted(FROZEN))
@@ -120,7 +121,7 @@ def _soup(n, seed):
 def test_tiny_buffers_many_segments(monkeypatch, opts):
     xy, seg = _soup(60, 4)
     ref = lepp.triangulate(xy, seg, **opts)
-    monkeypatch.setattr(M, "INITIAL_CAPACITY", 1)
+    monkeypatch.setattr(D, "INITIAL_CAPACITY", 1)
     m = lepp.triangulate(xy, seg, **opts)
     assert digest(m) == digest(ref)
     assert m.report.get("inserted") == ref.report.get("inserted")
@@ -156,23 +157,20 @@ def test_lawson_resumes_after_full():
         return s
 
     big = scrambled()
-    code, ns, flips_big = legalize_all(big.P, big.V, big.TW, big.C, big.VE, big.ALIVE,
-                                       big.n_tri, np.empty(100000, np.int32))
+    code, ns, flips_big = legalize_all(big.mesh, big.n_tri, np.empty(100000, np.int32))
     assert code == OK and flips_big > 0
     small = scrambled()
     e = np.arange(3 * small.n_tri)
     free = (small.TW[e] > e) & (small.C[e] == 0) & (small.ALIVE[e // 3] != 0)
     stack = np.empty(int(free.sum()), np.int32)   # the initial edges and not one more
-    code, ns, flips = legalize_all(small.P, small.V, small.TW, small.C, small.VE, small.ALIVE,
-                                   small.n_tri, stack)
+    code, ns, flips = legalize_all(small.mesh, small.n_tri, stack)
     fulls = 0
     while code == FULL:
         fulls += 1
         grown = np.empty(len(stack) + 4, np.int32)   # the least growth: many resumptions
         grown[:ns] = stack[:ns]
         stack = grown
-        code, ns, f = lawson(small.P, small.V, small.TW, small.C, small.VE, stack, ns,
-                             LAWSON_STAR)
+        code, ns, f = lawson(small.mesh, stack, ns, LAWSON_STAR)
         flips += f
     assert code == OK and fulls > 0
     assert flips == flips_big

@@ -18,11 +18,11 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 # layer of a module: packages by their name, top-level modules by theirs
 PACKAGES = {"predicates", "tri", "io", "compat", "report"}
 MODULES = {"_jit", "_codes", "errors", "quality", "trimesh", "mesh2d", "refine2d", "plot",
-           "examples", "cli", "options", "_optional", "quadratic"}
+           "examples", "cli", "options", "_optional", "quadratic", "_driver"}
 
 # who may import whom (a layer always may import itself).  From the bottom up:
 CORE_DRIVERS = {"_jit", "_codes", "errors", "predicates", "tri", "quality", "trimesh",
-                "mesh2d", "refine2d", "options"}
+                "mesh2d", "refine2d", "options", "_driver"}
 PUBLIC = {"root", "errors", "quality", "trimesh", "mesh2d", "refine2d", "io", "plot",
           "examples", "quadratic"}
 ALLOWED = {
@@ -37,6 +37,7 @@ ALLOWED = {
     "quality": set(),
     "trimesh": {"errors", "quality", "predicates", "quadratic"},  # from_arrays: exact orientation
     "quadratic": set(),                                 # numpy only: 6-node triangles
+    "_driver": {"_codes", "tri"},                       # the one driver state (Engine)
     "mesh2d": CORE_DRIVERS,                             # the drivers call each other
     "refine2d": CORE_DRIVERS,
     "root": {"errors", "quality", "trimesh", "mesh2d", "refine2d", "io", "quadratic"},

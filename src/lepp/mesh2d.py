@@ -13,30 +13,14 @@ from .errors import InputError
 from .options import (_as_points, _as_segments, _parse_holes, _few, resolve_options,
                       input_scale, check_seeds, below_precision, PREDICATE_BITS)
 from .trimesh import TriMesh
-from .tri.mesh import new_state, grow
-from .tri.delaunay import (init_bounding, insert_vertices, insertion_order, locate,
-                           locate_scan, count_inverted)
+from ._driver import Engine, initial_capacity, internal_error
+from .tri.mesh import grow
+from .tri.delaunay import insertion_order, locate, locate_scan, count_inverted
 from .tri.hull import convex_hull, hull_candidates
 from .tri.crossings import (segment_crossings, vertices_on_segments, order_crossings,
                             find_vertices)
-from .tri.recover import insert_segments
+from .tri.recover import insert_segments, N_ST, ST_SEG, ST_LAWSON, ST_FROM
 from .tri.carve import flood, edge_toward, outer_triangles, finish_carving, compact
-
-# Private hook for the tests (tests/test_kernels.py): when set, every array and scratch
-# buffer of the drivers starts at most this large, so that every FULL path (grow and
-# resume) runs; the meshes must not change.
-INITIAL_CAPACITY = None
-
-
-def initial_capacity(n):
-    """The initial capacity of a buffer that would normally get n entries."""
-    return n if INITIAL_CAPACITY is None else max(1, min(int(n), int(INITIAL_CAPACITY)))
-
-
-def internal_error(what, code):
-    """The exception for a kernel outcome that cannot happen on a consistent mesh."""
-    return RuntimeError(f"lepp internal error: {what} (kernel code {int(code)})")
-
 
 _EXTERIOR = 1
 _HOLE = 2
@@ -124,52 +108,6 @@ def _new_rows(off, rows):
     return np.repeat(start - before, length) + np.arange(int(length.sum()), dtype=np.int64)
 
 
-class _Engine:
-    """The engine arrays while the triangulation is unconstrained (vertices still come)."""
-
-    def __init__(self, P, V, TW, C, VE, ALIVE, dup, n_tri):
-        self.P, self.V, self.TW, self.C, self.VE, self.ALIVE = P, V, TW, C, VE, ALIVE
-        self.dup, self.n_tri = dup, n_tri
-
-    def add_vertices(self, pts):
-        """Insert new vertices (none coincides with a vertex of the mesh)."""
-        k = len(pts)
-        n_v = len(self.P)
-        extra_t = 2 * k + 8
-        self.grow_triangles(initial_capacity(self.n_tri + extra_t))
-        self.VE = grow(self.VE, n_v + k, -1)
-        self.P = grow(self.P, n_v + k, 0.0)
-        self.P[n_v:] = pts
-        self.dup = grow(self.dup, n_v + k, -1)
-        new_ids = np.arange(n_v, n_v + k, dtype=np.int32)
-        self.insert(new_ids, 0)
-        if np.any(self.dup[n_v:] >= 0):
-            raise RuntimeError("lepp internal error: a crossing vertex duplicates a vertex")
-
-    def grow_triangles(self, need):
-        """Room for at least `need` triangle slots."""
-        if need > len(self.ALIVE):
-            cap = max(need, 2 * len(self.ALIVE))
-            self.V = grow(self.V, 3 * cap, -1)
-            self.TW = grow(self.TW, 3 * cap, -1)
-            self.C = grow(self.C, 3 * cap, 0)
-            self.ALIVE = grow(self.ALIVE, cap, 0)
-
-    def insert(self, ids, start):
-        """Insert the vertices `ids` (walks from half-edge `start`), growing the triangle
-        arrays and resuming where insert_vertices stopped."""
-        i = 0
-        while True:
-            self.n_tri, code, i, start = insert_vertices(self.P, self.V, self.TW, self.C,
-                                                         self.VE, self.ALIVE, ids, self.dup,
-                                                         self.n_tri, start, i)
-            if code == OK:
-                return
-            if code != FULL:
-                raise internal_error("vertex insertion failed", code)
-            self.grow_triangles(self.n_tri + 2 + (len(ids) - i) * 2)
-
-
 def _split_on_vertices(seg, seg_id, rows, eng):
     """Split the segments seg[rows] at the vertices lying exactly on their interiors.
 
@@ -178,7 +116,7 @@ def _split_on_vertices(seg, seg_id, rows, eng):
     segment that is then cut at a rounded crossing keeps the vertices on it in its chain.
     Returns (seg, seg_id, the rows of the pieces of seg[rows], whether anything changed).
     """
-    code, count, flat = vertices_on_segments(eng.P, eng.V, eng.TW, eng.VE, seg, rows, SUPER)
+    code, count, flat = vertices_on_segments(eng.mesh, seg, rows, SUPER)
     if code != OK:
         raise internal_error("walk along a segment failed", code)
     if not np.any(count > 0):
@@ -219,7 +157,7 @@ def _snap_to_ends(xy, seg, ci, cj, root, gx, gy):
 
 def _split_crossings(xy, seg, seg_id, eng, rounds=8):
     """Split segments at their proper crossings; new vertices are appended to xy and
-    inserted in the triangulation of `eng` (an _Engine).
+    inserted in the triangulation of `eng` (the _driver.Engine).
 
     Each round: the segments that cross another one are first split at the vertices
     exactly on them (walks in the triangulation), so that collinear overlapping segments
@@ -248,8 +186,7 @@ def _split_crossings(xy, seg, seg_id, eng, rounds=8):
         # one vertex per crossing point: an existing vertex there, or a new one
         groups = np.flatnonzero(root == np.arange(len(root)))
         starts = eng.VE[seg[ci[groups], 0] + SUPER].astype(np.int64)
-        found = find_vertices(eng.P, eng.V, eng.TW, eng.ALIVE, gx[groups], gy[groups],
-                              starts, eng.n_tri)
+        found = find_vertices(eng.mesh, gx[groups], gy[groups], starts, eng.n_tri)
         near = _snap_to_ends(xy, seg, ci, cj, root, gx, gy)
         found = np.where(found >= 0, found, np.where(near >= 0, near + SUPER, -1)[groups])
         vid = np.empty(len(root), np.int64)
@@ -292,12 +229,12 @@ def _split_crossings(xy, seg, seg_id, eng, rounds=8):
 
 
 # --------------------------------------------------------------------------- the engine run
-class _State:
-    """Engine arrays and bookkeeping handed from the CDT build to refinement."""
-
-
 def build_cdt(vertices, segments=None, holes=None, regions=None, segment_markers=None):
-    """Constrained Delaunay triangulation; returns the engine state (see _State)."""
+    """Constrained Delaunay triangulation; returns the driver state (_driver.Engine) with
+    the CDT's bookkeeping: n_input, xy_out (output coordinates of the vertices so far),
+    seg_marker (the user marker of engine marker k + 1), seg_ends (the end vertices of
+    the segment with engine marker k, row 0 unused), regions, region (the region of each
+    slot), report, no_segments."""
     xy_in = _as_points(vertices)
     n_in = len(xy_in)
     seg = _as_segments(segments, n_in)
@@ -352,14 +289,14 @@ def build_cdt(vertices, segments=None, holes=None, regions=None, segment_markers
     if not np.all(np.isfinite(corners)) or not np.isfinite(r):
         raise InputError("coordinates too large to be meshed (the bounding triangle "
                          "overflows); rescale the input")
-    P, V, TW, C, VE, ALIVE = new_state(n_given + SUPER, initial_capacity(2 * n_given + 8))
+    eng = Engine(n_given + SUPER, initial_capacity(2 * n_given + 8))
+    P = eng.P
     P[:SUPER] = corners
     P[SUPER:] = xy
     inner = np.arange(SUPER, n_given + SUPER, dtype=np.int32)
     order = inner[insertion_order(xy)]
-    dup = np.full(n_given + SUPER, -1, np.int32)
-    eng = _Engine(P, V, TW, C, VE, ALIVE, dup, int(init_bounding(V, TW, ALIVE, VE)))
     eng.insert(order, 0)
+    dup = eng.dup
     # duplicates were found by point location: rep[i] is the vertex kept for vertex i
     rep = np.arange(n_given, dtype=np.int64)
     dmask = dup[SUPER:] >= 0
@@ -382,9 +319,10 @@ def build_cdt(vertices, segments=None, holes=None, regions=None, segment_markers
     if repeated.size:
         report["repeated_segments"] = [int(i) for i in repeated]
     xy, seg, seg_id, added = _split_crossings(xy, seg, seg_id, eng)
-    P, V, TW, C, VE, ALIVE, dup, n_tri = (eng.P, eng.V, eng.TW, eng.C, eng.VE, eng.ALIVE,
-                                          eng.dup, eng.n_tri)
-    n_all = len(xy)
+    # the arrays are final now (segment recovery and carving add no vertex or triangle)
+    M = eng.mesh
+    P, V, TW, C, VE, ALIVE = M
+    n_tri = eng.n_tri
     if added:
         report["crossing_vertices"] = int(added)
 
@@ -402,12 +340,13 @@ def build_cdt(vertices, segments=None, holes=None, regions=None, segment_markers
         """Insert segments ends[k] (+ offset) with markers marks[k]; returns (code, k,
         info): OK, or the code of segment k (CROSSING, info the marker crossed)."""
         nonlocal qbuf, lbuf
-        ST = np.array([0, 0, NONE], np.int64)
+        ST = np.zeros(N_ST, np.int64)
+        ST[ST_FROM] = NONE
         while True:
-            code, info = insert_segments(P, V, TW, C, VE, ends, marks, offset, qbuf, lbuf, ST)
+            code, info = insert_segments(M, ends, marks, offset, qbuf, lbuf, ST)
             if code != FULL:
-                return code, int(ST[0]), info
-            if ST[1] > 0:   # a legalisation left on lbuf[:ST[1]]
+                return code, int(ST[ST_SEG]), info
+            if ST[ST_LAWSON] > 0:   # a legalisation left on lbuf[:ST[ST_LAWSON]]
                 lbuf = grow(lbuf, 2 * len(lbuf), 0)
             else:           # a piece crosses more edges than qbuf holds
                 qbuf = np.empty(2 * len(qbuf), np.int32)
@@ -427,7 +366,7 @@ def build_cdt(vertices, segments=None, holes=None, regions=None, segment_markers
                          "split", [int(seg_id[k])])
     if code != OK:
         raise internal_error("segment recovery failed", code)
-    if count_inverted(P, V, ALIVE, n_tri):
+    if count_inverted(M, n_tri):
         raise internal_error("the triangulation has inverted triangles", 0)
 
     # carve: the exterior from the bounding triangle, then holes
@@ -437,7 +376,7 @@ def build_cdt(vertices, segments=None, holes=None, regions=None, segment_markers
     flood(V, TW, C, label, outer, _EXTERIOR, stack)
     hole_tris = []
     for i, (hx, hy) in enumerate(seeds):
-        e, where = _locate(P, V, TW, ALIVE, hx, hy, n_tri)
+        e, where = _locate(M, hx, hy, n_tri)
         if where not in (IN_TRIANGLE, ON_EDGE, ON_VERTEX):
             raise InputError(f"hole {i} at ({hx:g}, {hy:g}) lies outside the domain", [i])
         if where == ON_VERTEX or (where == ON_EDGE and C[e] > 0):
@@ -448,7 +387,7 @@ def build_cdt(vertices, segments=None, holes=None, regions=None, segment_markers
             raise InputError(f"hole {i} at ({hx:g}, {hy:g}) lies outside the domain", [i])
         hole_tris.append(t)
     for j, ids in enumerate(ring_ids):
-        t = _ring_inside(P, V, TW, VE, xy, rep, ids)
+        t = _ring_inside(M, xy, rep, ids)
         if t < 0:
             raise InputError(f"hole ring {j} is degenerate (zero area)", [j])
         if label[t] != _EXTERIOR:
@@ -463,10 +402,7 @@ def build_cdt(vertices, segments=None, holes=None, regions=None, segment_markers
         raise InputError("the segments enclose no region: nothing is left to mesh (close "
                          "the boundary, or give no segments to mesh the convex hull)")
 
-    st = _State()
-    st.P, st.V, st.TW, st.C, st.VE, st.ALIVE = P, V, TW, C, VE, ALIVE
-    st.n_tri = n_tri
-    st.n_v = n_all + SUPER
+    st = eng
     st.n_input = n_in
     st.xy_out = np.vstack([xy_in, xy[n_in:]])
     st.seg_marker = markers[seg_id].astype(np.int32) if len(seg) else np.zeros(0, np.int32)
@@ -490,8 +426,7 @@ def _label_regions(st):
     stack = np.empty(n_tri + 1, np.int32)
     alive = st.ALIVE[:n_tri] != 0
     for i in range(len(st.regions)):
-        e, where = _locate(st.P, st.V, st.TW, st.ALIVE, st.regions[i, 0], st.regions[i, 1],
-                           n_tri)
+        e, where = _locate(st.mesh, st.regions[i, 0], st.regions[i, 1], n_tri)
         if where not in (IN_TRIANGLE, ON_EDGE, ON_VERTEX) or not alive[e // 3]:
             raise InputError(f"region {i} seed ({st.regions[i, 0]:g}, {st.regions[i, 1]:g}) "
                              "lies outside the domain", [i])
@@ -501,16 +436,16 @@ def _label_regions(st):
     return region
 
 
-def _locate(P, V, TW, ALIVE, x, y, n_tri):
-    start = 3 * int(np.argmax(ALIVE[:n_tri] != 0))
-    e, where = locate(P, V, TW, ALIVE, float(x), float(y), start, n_tri)
+def _locate(M, x, y, n_tri):
+    start = 3 * int(np.argmax(M.ALIVE[:n_tri] != 0))
+    e, where = locate(M, float(x), float(y), start, n_tri)
     if where not in (IN_TRIANGLE, ON_EDGE, ON_VERTEX):
         # the walk failed, or met a boundary (holes make the domain non-convex)
-        e, where = locate_scan(P, V, ALIVE, float(x), float(y), n_tri)
+        e, where = locate_scan(M, float(x), float(y), n_tri)
     return e, where
 
 
-def _ring_inside(P, V, TW, VE, xy, rep, ids):
+def _ring_inside(M, xy, rep, ids):
     """A triangle just inside a hole ring, found from one of the ring's edges."""
     pts = xy[ids]
     area2 = np.sum(pts[:, 0] * np.roll(pts[:, 1], -1) - np.roll(pts[:, 0], -1) * pts[:, 1])
@@ -523,14 +458,15 @@ def _ring_inside(P, V, TW, VE, xy, rep, ids):
             continue
         if area2 < 0:
             a, b = b, a
-        e = edge_toward(P, V, TW, VE, a, b)
+        e = edge_toward(M, a, b)
         if e >= 0:
             return e // 3
     return -1
 
 
 def to_trimesh(st, complete=True, extra_report=None, trace=None):
-    """Compact the engine state into a TriMesh (input vertices first, in input order)."""
+    """Compact the driver state (an Engine from build_cdt) into a TriMesh (input vertices
+    first, in input order)."""
     n_tri = st.n_tri
     triangles, neighbors, segments, segc = compact(st.V, st.TW, st.C, st.ALIVE, n_tri, SUPER)
     segment_markers = st.seg_marker[segc - 1] if len(segc) else np.zeros(0, np.int32)

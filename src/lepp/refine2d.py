@@ -13,10 +13,11 @@ import numpy as np
 from .errors import InputError
 from .options import check_options
 from .tri.mesh import SUPER, grow
-from . import mesh2d as _drv
+from . import _driver as _drv
 from .tri import refine as K
+from .tri.state import Bounds, RoundPoints
 from .tri.delaunay import legalize_all, lawson, count_inverted
-from ._codes import OK, FULL, BUDGET, PAUSE, NONE, LAWSON_STAR
+from ._codes import OK, FULL, BUDGET, PAUSE, LAWSON_STAR
 from .tri.criteria import EXEMPT_CAUSES, SHELL_ANGLE
 
 _VARIANTS = {"ordered": 0, "non-ordered": 1, "all-triangles": 2}
@@ -29,96 +30,7 @@ STALL_WINDOW = 20_000      # queue variants: insertions without a new least work
                            # (or the mesh size then, if larger) before the safeguard
 
 
-class _Run:
-    """Growable arrays of one refinement run."""
-
-    def __init__(self, st, tracing):
-        self.st = st
-        self.tracing = tracing
-        n_tri = st.n_tri
-        self.AMAX = np.full(len(st.ALIVE), np.inf)
-        self.BIN = np.full(len(st.ALIVE), -1, np.int8)
-        self.APEX = np.zeros(len(st.P), np.uint8)
-        # VSEG[v]: the input segment (engine marker C) a Steiner vertex lies on, else 0;
-        # SEGEND[k]: the two end vertices of the segment with marker k
-        self.VSEG = np.zeros(len(st.P), np.int32)
-        self.SEGEND = st.seg_ends
-        qcap = _drv.initial_capacity(max(1024, 2 * n_tri))
-        self.HK = np.empty(qcap)
-        self.HT = np.empty(qcap, np.int32)
-        self.HS = np.empty(qcap, np.int64)
-        self.AT = np.empty(qcap, np.int32)
-        self.AS = np.empty(qcap, np.int64)
-        self.CT = np.zeros(K.N_CT, np.int64)
-        self.CT[K.CUR_T] = NONE
-        self.CT[K.N_TRI] = n_tri
-        self.CT[K.N_V] = st.n_v
-        self.CT[K.N_ALIVE] = int(st.ALIVE[:n_tri].sum())
-        self.hist = np.zeros(4, np.int64)
-        tcap = _drv.initial_capacity(max(1024, 4 * n_tri)) if tracing else 1
-        self.TK = np.empty(tcap)
-        self.TT = np.empty(tcap, np.int32)
-        self.TS = np.empty(tcap, np.int64)
-        self.TR = np.empty((_drv.initial_capacity(1024) if tracing else 1, 5))
-        self.stack = np.empty(_drv.initial_capacity(len(st.P) + 16), np.int32)
-        self.starbuf = np.empty(_drv.initial_capacity(4096), np.int32)
-        # resolution floor: no edge shorter than 2^-36 of the domain's extent, nor than
-        # 2^-40 of the coordinates' magnitude (some 2^12 ulps), is split
-        used = st.P[SUPER: st.n_v]
-        ext = float(np.max(used.max(axis=0) - used.min(axis=0)))
-        mag = float(np.abs(used).max())
-        self.min_len2 = max(ext * 2.0 ** -36, mag * 2.0 ** -40) ** 2
-
-    def room(self, n_tri_more, n_v_more):
-        st = self.st
-        need_t = int(self.CT[K.N_TRI]) + n_tri_more
-        if need_t > len(st.ALIVE):
-            cap = max(need_t, int(1.5 * len(st.ALIVE)) + 64)
-            st.V = grow(st.V, 3 * cap, -1)
-            st.TW = grow(st.TW, 3 * cap, -1)
-            st.C = grow(st.C, 3 * cap, 0)
-            st.ALIVE = grow(st.ALIVE, cap, 0)
-            self.AMAX = grow(self.AMAX, cap, np.inf)
-            self.BIN = grow(self.BIN, cap, -1)
-        need_v = int(self.CT[K.N_V]) + n_v_more
-        if need_v > len(st.P):
-            cap = max(need_v, int(1.5 * len(st.P)) + 64)
-            st.P = grow(st.P, cap, 0.0)
-            st.VE = grow(st.VE, cap, -1)
-            self.APEX = grow(self.APEX, cap, 0)
-            self.VSEG = grow(self.VSEG, cap, 0)
-        if len(self.stack) < need_v + 16:   # no legalisation is pending on a W_ROOM
-            self.stack = np.empty(max(need_v, len(st.P)) + 16, np.int32)
-
-    def grow_queue(self, min_free):
-        if int(self.CT[K.Q_SIZE]) + min_free > len(self.HK):
-            cap = max(2 * len(self.HK), int(self.CT[K.Q_SIZE]) + min_free)
-            # unroll a FIFO ring into the new array (a heap has head 0: order kept)
-            idx = (int(self.CT[K.Q_HEAD]) + np.arange(int(self.CT[K.Q_SIZE]))) % len(self.HK)
-            self.HK = grow(self.HK[idx], cap, 0.0)
-            self.HT = grow(self.HT[idx], cap, 0)
-            self.HS = grow(self.HS[idx], cap, 0)
-            self.CT[K.Q_HEAD] = 0
-        if int(self.CT[K.A_SIZE]) + min_free > len(self.AT):
-            cap = max(2 * len(self.AT), int(self.CT[K.A_SIZE]) + min_free)
-            idx = (int(self.CT[K.A_HEAD]) + np.arange(int(self.CT[K.A_SIZE]))) % len(self.AT)
-            self.AT = grow(self.AT[idx], cap, 0)
-            self.AS = grow(self.AS[idx], cap, 0)
-            self.CT[K.A_HEAD] = 0
-
-    def grow_trace(self, min_free=64):
-        if not self.tracing:
-            return
-        if int(self.CT[K.TR_ROWS]) + 2 > len(self.TR):
-            self.TR = grow(self.TR, 2 * len(self.TR), 0.0)
-        if int(self.CT[K.TH_SIZE]) + min_free > len(self.TK):
-            cap = max(2 * len(self.TK), int(self.CT[K.TH_SIZE]) + min_free)
-            self.TK = grow(self.TK, cap, 0.0)
-            self.TT = grow(self.TT, cap, 0)
-            self.TS = grow(self.TS, cap, 0)
-
-
-def _region_areas(st, run, max_area):
+def _region_areas(st, max_area):
     n_tri = st.n_tri
     amax = np.full(n_tri, np.inf if max_area is None else float(max_area))
     if st.regions is not None and st.regions.shape[1] == 4:
@@ -128,7 +40,7 @@ def _region_areas(st, run, max_area):
         vals = ra[np.maximum(reg, 0)]
         use = has & (vals > 0) & np.isfinite(vals)
         amax[use] = np.minimum(amax[use], vals[use])
-    run.AMAX[:n_tri] = amax
+    st.AMAX[:n_tri] = amax
 
 
 def _corners(st, slots):
@@ -143,10 +55,10 @@ def _areas(pts):
     return 0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
 
 
-def _apply_size(st, run, size):
+def _apply_size(st, size):
     """Area bound per triangle from the size function at its centroid (equilateral area
     of the target edge length); returns how many triangles are still too large."""
-    n_tri = int(run.CT[K.N_TRI])
+    n_tri = int(st.CT[K.N_TRI])
     alive = np.flatnonzero(st.ALIVE[:n_tri])
     pts = _corners(st, alive)
     cen = pts.mean(axis=1)
@@ -156,28 +68,29 @@ def _apply_size(st, run, size):
     if h.shape != (len(alive),) or not np.all(np.isfinite(h)) or np.any(h <= 0):
         raise InputError("size(x, y) must return positive finite edge lengths, one per point")
     bound = math.sqrt(3.0) / 4.0 * h * h
-    run.AMAX[alive] = np.minimum(run.AMAX[alive], bound)
+    st.AMAX[alive] = np.minimum(st.AMAX[alive], bound)
     return int(np.sum(_areas(pts) > bound))
 
 
-def _presize(st, run, max_v, max_t):
+def _presize(st, max_v, max_t):
     """Allocate once for the triangles the area bounds ask for (about 1.6 triangles per
     bound's area at 30 degrees) instead of growing the arrays step by step; the kernel
     still asks for more room if the estimate is short."""
-    if _drv.INITIAL_CAPACITY is not None:
+    if _drv.tiny_buffers():
         return  # the tests' tiny buffers: grow step by step
     n_tri = st.n_tri
-    amax = run.AMAX[:n_tri]
+    amax = st.AMAX[:n_tri]
     alive = (st.ALIVE[:n_tri] != 0) & np.isfinite(amax) & (amax > 0)
     if not alive.any():
         return
     area = _areas(_corners(st, np.flatnonzero(alive)))
-    est = 1.6 * float(np.sum(area / amax[alive])) + int(run.CT[K.N_ALIVE])
-    est = min(est, 2.0 * (max_v - int(run.CT[K.N_V])) + int(run.CT[K.N_ALIVE]), float(max_t), 5e7)
-    more_t = int(est) - int(run.CT[K.N_TRI])
+    CT = st.CT
+    est = 1.6 * float(np.sum(area / amax[alive])) + int(CT[K.N_ALIVE])
+    est = min(est, 2.0 * (max_v - int(CT[K.N_V])) + int(CT[K.N_ALIVE]), float(max_t), 5e7)
+    more_t = int(est) - int(CT[K.N_TRI])
     if more_t > 1024:
-        run.room(more_t, more_t // 2)
-        run.grow_queue(more_t // 8)
+        st.room(more_t, more_t // 2)
+        st.grow_queue(more_t // 8)
 
 
 def shape_bounds(min_angle, criterion, max_aspect):
@@ -215,19 +128,20 @@ def shape_bounds(min_angle, criterion, max_aspect):
 def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=None,
                  max_triangles=None, variant="ordered", point="midpoint", criterion="angle",
                  max_aspect=None, trace=False, progress=False, callback=None):
-    """Run the paper's algorithms on a constrained Delaunay state; return a TriMesh."""
+    """Run the paper's algorithms on the driver state of build_cdt (an Engine); return a
+    TriMesh."""
     from .mesh2d import to_trimesh
 
     check_options(min_angle, max_area, variant, point, criterion, max_vertices,
                   max_triangles, max_aspect, size)
     s2b, aspb, ex_rad, e_deg = shape_bounds(min_angle, criterion, max_aspect)
+    B = Bounds(float(s2b), float(aspb), float(ex_rad))
     var = _VARIANTS[variant]
     centroid = _POINTS[point] == 1
     tracing = bool(trace)
-    run = _Run(st, tracing)
-    _region_areas(st, run, max_area)
-    K.find_apexes(st.P, st.V, st.TW, st.C, st.ALIVE, st.n_tri, math.radians(SHELL_ANGLE),
-                  ex_rad, run.APEX)
+    st.start_refinement(tracing)
+    _region_areas(st, max_area)
+    K.find_apexes(st.mesh, st.n_tri, math.radians(SHELL_ANGLE), ex_rad, st.APEX)
     max_v = SAFETY_VERTICES + SUPER if max_vertices is None else int(max_vertices) + SUPER
     max_t = np.iinfo(np.int64).max if max_triangles is None else int(max_triangles)
     reason = None
@@ -237,12 +151,12 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
     size_rounds = 0
     fallback = None
     if size is not None:
-        _apply_size(st, run, size)
-    _presize(st, run, max_v, max_t)
+        _apply_size(st, size)
+    _presize(st, max_v, max_t)
 
     def report_progress():
-        info = {"vertices": int(run.CT[K.N_V]) - SUPER, "triangles": int(run.CT[K.N_ALIVE]),
-                "queued": int(run.CT[K.Q_SIZE] + run.CT[K.A_SIZE]), "inserted": int(run.CT[K.N_INSERTED]),
+        info = {"vertices": int(st.CT[K.N_V]) - SUPER, "triangles": int(st.CT[K.N_ALIVE]),
+                "queued": int(st.CT[K.Q_SIZE] + st.CT[K.A_SIZE]), "inserted": int(st.CT[K.N_INSERTED]),
                 "seconds": time.perf_counter() - t_start}
         if bar is not None:
             bar(info)
@@ -253,44 +167,43 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
     try:
         while True:
             if var in (0, 1):
-                reason = _run_queue(st, run, var, centroid, s2b, aspb, ex_rad, e_deg, max_v,
-                                    max_t, chunk, report_progress)
+                reason = _run_queue(st, var, centroid, B, e_deg, max_v, max_t, chunk,
+                                    report_progress)
                 if reason is not None and reason.startswith("stalled") and not centroid:
                     # safeguard: the midpoint rule fell into a self-similar cascade (a
                     # known behaviour near 30 degrees); finish with the centroid rule
                     fallback = f"{variant}+centroid after the midpoint rule stalled"
-                    reason = _run_queue(st, run, var, True, s2b, aspb, ex_rad, e_deg,
-                                        max_v, max_t, chunk, report_progress)
+                    reason = _run_queue(st, var, True, B, e_deg, max_v, max_t, chunk,
+                                        report_progress)
             else:
-                reason = _run_rounds(st, run, centroid, s2b, aspb, ex_rad, e_deg, max_v,
-                                     max_t, rows_all, report_progress)
+                reason = _run_rounds(st, centroid, B, e_deg, max_v, max_t, rows_all,
+                                     report_progress)
                 if reason is not None and reason.startswith("stalled"):
                     # safeguard: the rounds stopped improving (the midpoint rule near 30
                     # degrees); finish the remaining bad triangles worst first
                     fallback = "ordered+centroid after all-triangles rounds stalled"
                     if tracing:
-                        run.CT[K.TR_ROWS] = 0
-                    reason = _run_queue(st, run, 0, True, s2b, aspb, ex_rad, e_deg,
-                                        max_v, max_t, chunk, report_progress)
+                        st.CT[K.TR_ROWS] = 0
+                    reason = _run_queue(st, 0, True, B, e_deg, max_v, max_t, chunk,
+                                        report_progress)
                     if tracing:
-                        rows_all.extend(map(tuple, run.TR[: int(run.CT[K.TR_ROWS])]))
+                        rows_all.extend(map(tuple, st.TR[: int(st.CT[K.TR_ROWS])]))
             if reason is not None or size is None:
                 break
             size_rounds += 1
-            st.n_tri = int(run.CT[K.N_TRI])
-            if _apply_size(st, run, size) == 0 or size_rounds > 30:
+            st.n_tri = int(st.CT[K.N_TRI])
+            if _apply_size(st, size) == 0 or size_rounds > 30:
                 break
     except KeyboardInterrupt:
         reason = "interrupted"
-    st.n_tri = int(run.CT[K.N_TRI])
-    st.n_v = int(run.CT[K.N_V])
+    st.end_refinement()
     if bar is not None:
         bar(None)
     # safety net: a constrained Lawson sweep over the whole mesh.  The incremental flips
     # normally leave nothing to do (final_flips = 0); a fuzz case after a stall did
     # (tests/regressions/refine_not_cdt_after_stall_scale_1e-11.json).
-    final_flips = _legalize_all(st, run)
-    if count_inverted(st.P, st.V, st.ALIVE, st.n_tri):
+    final_flips = _legalize_all(st)
+    if count_inverted(st.mesh, st.n_tri):
         raise _drv.internal_error("refinement left inverted triangles", 0)
 
     # what is still bad, and why
@@ -298,9 +211,8 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
     out = np.empty(n_tri, np.int32)
     exo = np.empty(n_tri, np.int32)
     cause = np.empty(n_tri, np.int8)
-    nbad, nex = K.scan_bad(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX, run.VSEG, run.SEGEND, run.AMAX, n_tri,
-                           s2b, aspb, ex_rad, out, exo, cause)
-    amin, h0, h1, h2 = K.quality_summary(st.P, st.V, st.ALIVE, n_tri, e_deg)
+    nbad, nex = K.scan_bad(st.mesh, st.marks, n_tri, B, out, exo, cause)
+    amin, h0, h1, h2 = K.quality_summary(st.mesh, n_tri, e_deg)
     # output id of each slot (slots of dead triangles are dropped); needed only for lists
     alive_ids = (np.cumsum(st.ALIVE[:n_tri], dtype=np.int64) - 1) if (nbad or nex) else None
     ang_ok = amin
@@ -308,19 +220,20 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
         keep = np.ones(n_tri, bool)
         keep[exo[:nex]] = False
         keep &= st.ALIVE[:n_tri] != 0
-        ang_ok = K.quality_summary(st.P, st.V, (st.ALIVE[:n_tri] * keep).astype(np.uint8),
-                                   n_tri, e_deg)[0]
+        ang_ok = K.quality_summary(
+            st.mesh._replace(ALIVE=(st.ALIVE[:n_tri] * keep).astype(np.uint8)), n_tri,
+            e_deg)[0]
     rep = {
         "min_angle": float(amin),
         "min_angle_non_exempt": float(ang_ok),
-        "inserted": int(run.CT[K.N_INSERTED]),
+        "inserted": int(st.CT[K.N_INSERTED]),
         "still_bad": int(nbad),
         "small_input_angle_triangles": [int(alive_ids[t]) for t in exo[:nex]] if nex else [],
         "exempt": {name: int(np.sum(cause[:nex] == code))
                    for code, name in EXEMPT_CAUSES.items()},
         "exempt_triangles": {name: [int(alive_ids[t]) for t in exo[:nex][cause[:nex] == code]]
                              if nex else [] for code, name in EXEMPT_CAUSES.items()},
-        "targets_given_up": int(run.CT[K.N_GIVEN_UP]),
+        "targets_given_up": int(st.CT[K.N_GIVEN_UP]),
         "final_flips": int(final_flips),
         "seconds": time.perf_counter() - t_start,
     }
@@ -328,7 +241,7 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
         reason = None  # the budget was reached exactly when nothing was left to do
     if reason is None and nbad:
         reason = "stalled: some targets could not be improved"
-    if reason is None and run.CT[K.N_GIVEN_UP] and nbad:
+    if reason is None and st.CT[K.N_GIVEN_UP] and nbad:
         reason = "stalled"
     rep["stopped"] = reason or "done"
     if fallback:
@@ -338,112 +251,86 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
     trace_out = None
     if tracing:
         if var in (0, 1):
-            rows = run.TR[: int(run.CT[K.TR_ROWS])]
+            rows = st.TR[: int(st.CT[K.TR_ROWS])]
         else:
             rows = np.array(rows_all, dtype=np.float64).reshape(-1, 5)
-        if not hasattr(run, "v0"):  # nothing was refined
-            _start_trace(st, run, e_deg)
+        if st.v0 is None:  # nothing was refined
+            _start_trace(st, e_deg)
         trace_out = {
-            "vertices": np.concatenate([[run.v0 - SUPER], rows[:, 0] - SUPER]).astype(np.int64),
-            "min_angle": np.concatenate([[run.amin0], rows[:, 1]]),
-            "bins": np.vstack([run.hist0[None, :3], rows[:, 2:5]]).astype(np.int64),
+            "vertices": np.concatenate([[st.v0 - SUPER], rows[:, 0] - SUPER]).astype(np.int64),
+            "min_angle": np.concatenate([[st.amin0], rows[:, 1]]),
+            "bins": np.vstack([st.hist0[None, :3], rows[:, 2:5]]).astype(np.int64),
             "bin_edges": np.array([0.0, 10.0, 20.0, e_deg]),
         }
     return to_trimesh(st, complete=(nbad == 0 and reason is None), extra_report=rep,
                       trace=trace_out)
 
 
-def _legalize_all(st, run):
+def _legalize_all(st):
     """The final constrained Lawson pass over the whole mesh (delaunay.legalize_all),
     growing its stack until done; returns the number of flips."""
     stack = np.empty(_drv.initial_capacity(3 * st.n_tri + 16), np.int32)
-    code, ns, flips = legalize_all(st.P, st.V, st.TW, st.C, st.VE, st.ALIVE, st.n_tri, stack)
+    code, ns, flips = legalize_all(st.mesh, st.n_tri, stack)
     total = flips
     while code == FULL:
         stack = grow(stack, 2 * len(stack), 0)
         if ns == 0:
-            code, ns, flips = legalize_all(st.P, st.V, st.TW, st.C, st.VE, st.ALIVE,
-                                           st.n_tri, stack)
+            code, ns, flips = legalize_all(st.mesh, st.n_tri, stack)
         else:
-            code, ns, flips = lawson(st.P, st.V, st.TW, st.C, st.VE, stack, ns, LAWSON_STAR)
+            code, ns, flips = lawson(st.mesh, stack, ns, LAWSON_STAR)
         total += flips
     if code != OK:
         raise _drv.internal_error("the final Lawson pass failed", code)
     return total
 
 
-def _grow_for(run, want):
-    """Grow what the refinement kernel asked for (CT[WANT], CT[WANT_N])."""
-    kind = int(run.CT[K.WANT])
-    n = int(run.CT[K.WANT_N])
-    if kind == K.W_ROOM:
-        run.room(max(n, 1024 if _drv.INITIAL_CAPACITY is None else n),
-                 max(n, 512 if _drv.INITIAL_CAPACITY is None else n))
-    elif kind == K.W_STACK:
-        run.stack = grow(run.stack, max(n, 2 * len(run.stack)), 0)
-    elif kind == K.W_STAR:
-        run.starbuf = np.empty(max(n, 2 * len(run.starbuf)), np.int32)
-    elif kind == K.W_QUEUE:
-        run.grow_queue(n)
-    elif kind == K.W_TRACE:
-        run.grow_trace(n)
-    else:
-        raise _drv.internal_error(f"the refinement kernel asked to grow buffer {kind}", FULL)
+def _start_trace(st, e_deg):
+    st.v0 = int(st.CT[K.N_V])
+    amin, h0, h1, h2 = K.quality_summary(st.mesh, int(st.CT[K.N_TRI]), e_deg)
+    st.amin0 = amin
+    st.hist0 = np.array([h0, h1, h2, 0])
 
 
-def _start_trace(st, run, e_deg):
-    n_tri = int(run.CT[K.N_TRI])
-    run.v0 = int(run.CT[K.N_V])
-    amin, h0, h1, h2 = K.quality_summary(st.P, st.V, st.ALIVE, n_tri, e_deg)
-    run.amin0 = amin
-    run.hist0 = np.array([h0, h1, h2, 0])
+def _fill_queue(st, ordered, B):
+    """(Re)build the queues of bad triangles, growing them until they hold all."""
+    n_tri = int(st.CT[K.N_TRI])
+    K.fill_queue(st.mesh, st.marks, st.queues, st.CT, ordered, n_tri, B)
+    while st.CT[K.Q_OVERFLOW]:
+        st.grow_queue(max(len(st.HK), len(st.AT)) + 1)
+        K.fill_queue(st.mesh, st.marks, st.queues, st.CT, ordered, n_tri, B)
 
 
-def _run_queue(st, run, var, centroid, s2b, aspb, ex_rad, e_deg, max_v, max_t, chunk,
-               report_progress):
+def _run_queue(st, var, centroid, B, e_deg, max_v, max_t, chunk, report_progress):
     ordered = var == 0
-    n_tri = int(run.CT[K.N_TRI])
-    K.fill_queue(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX, run.VSEG, run.SEGEND, run.AMAX, run.HK, run.HT,
-                 run.HS, run.AT, run.AS, run.CT, ordered, n_tri, s2b, aspb, ex_rad)
-    while run.CT[K.Q_OVERFLOW]:
-        run.grow_queue(max(len(run.HK), len(run.AT)) + 1)
-        K.fill_queue(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX, run.VSEG, run.SEGEND, run.AMAX, run.HK, run.HT,
-                     run.HS, run.AT, run.AS, run.CT, ordered, n_tri, s2b, aspb, ex_rad)
-    if run.tracing:
-        if not hasattr(run, "v0"):
-            _start_trace(st, run, e_deg)
-        if len(run.TK) < n_tri + 64:   # init_trace pushes every alive triangle
-            run.grow_trace(n_tri + 64)
-        K.init_trace(st.P, st.V, st.ALIVE, n_tri, e_deg, run.BIN, run.hist, run.TK, run.TT,
-                     run.TS, run.CT)
+    n_tri = int(st.CT[K.N_TRI])
+    _fill_queue(st, ordered, B)
+    if st.tracing:
+        if st.v0 is None:
+            _start_trace(st, e_deg)
+        if len(st.TK) < n_tri + 64:   # init_trace pushes every alive triangle
+            st.grow_trace(n_tri + 64)
+        K.init_trace(st.mesh, st.marks, st.trace, st.CT, n_tri, e_deg)
     best = None
     while True:
-        code = K.refine_kernel(st.P, st.V, st.TW, st.C, st.VE, st.ALIVE, run.APEX, run.VSEG, run.SEGEND, run.AMAX,
-                               run.HK, run.HT, run.HS, run.AT, run.AS, run.CT, var, centroid,
-                               s2b, aspb,
-                               ex_rad, max_v, max_t, PER_TARGET,
-                               chunk if chunk < 20000 else max(chunk, int(run.CT[K.N_ALIVE])),
-                               run.stack, run.starbuf,
-                               run.BIN, run.hist, run.TK, run.TT, run.TS, run.TR,
-                               run.tracing, run.min_len2, e_deg)
+        code = K.refine_kernel(st.mesh, st.marks, st.queues, st.trace, st.CT, B, var,
+                               centroid, max_v, max_t, PER_TARGET,
+                               chunk if chunk < 20000 else max(chunk, int(st.CT[K.N_ALIVE])),
+                               st.stack, st.starbuf, st.tracing, st.min_len2, e_deg)
         if code == OK:
             return None
         if code == BUDGET:
             return "budget"
         if code == PAUSE:
             report_progress()
-            n_tri = int(run.CT[K.N_TRI])
-            ins = int(run.CT[K.N_INSERTED])
-            work = K.progress_measure(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX,
-                                      run.VSEG, run.SEGEND, run.AMAX, int(run.CT[K.N_TRI]), s2b,
-                                      aspb, ex_rad)
+            ins = int(st.CT[K.N_INSERTED])
+            work = K.progress_measure(st.mesh, st.marks, int(st.CT[K.N_TRI]), B)
             if best is None or _better(work, best[0]):
-                best = (_best_of(work, best[0] if best else None), ins, int(run.CT[K.N_ALIVE]))
+                best = (_best_of(work, best[0] if best else None), ins, int(st.CT[K.N_ALIVE]))
             elif ins - best[1] > max(STALL_WINDOW, best[2]):
                 return "stalled: the number of bad triangles stopped decreasing"
             continue
         if code == FULL:
-            _grow_for(run, code)
+            st.grow_for()
             continue
         raise _drv.internal_error("refinement failed", code)
 
@@ -457,49 +344,46 @@ def _best_of(work, best):
     return tuple(work) if best is None else tuple(min(w, b) for w, b in zip(work, best))
 
 
-def _run_rounds(st, run, centroid, s2b, aspb, ex_rad, e_deg, max_v, max_t, rows,
-                report_progress):
+def _run_rounds(st, centroid, B, e_deg, max_v, max_t, rows, report_progress):
     """All-triangles variant: rounds until no bad triangle is left (or a bound)."""
-    if run.tracing and not hasattr(run, "v0"):
-        _start_trace(st, run, e_deg)
+    if st.tracing and st.v0 is None:
+        _start_trace(st, e_deg)
     rounds = 0
     best = None
     while True:
-        n_tri = int(run.CT[K.N_TRI])
+        n_tri = int(st.CT[K.N_TRI])
         out = np.empty(n_tri, np.int32)
         exo = np.empty(n_tri, np.int32)
         cause = np.empty(n_tri, np.int8)
-        nbad, _ = K.scan_bad(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX, run.VSEG, run.SEGEND, run.AMAX, n_tri,
-                             s2b, aspb, ex_rad, out, exo, cause)
+        nbad, _ = K.scan_bad(st.mesh, st.marks, n_tri, B, out, exo, cause)
         if nbad == 0:
             return None
-        if run.CT[K.N_V] >= max_v or run.CT[K.N_ALIVE] + 2 > max_t:
+        if st.CT[K.N_V] >= max_v or st.CT[K.N_ALIVE] + 2 > max_t:
             return "budget"
-        run.room(2 * nbad + 8, nbad + 8)
-        bufs = (np.empty(nbad, np.int64), np.empty(nbad), np.empty(nbad),
-                np.empty(nbad, np.int32), np.empty(nbad, np.int32), np.empty(nbad, np.int32))
-        work = K.progress_measure(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX, run.VSEG, run.SEGEND, run.AMAX,
-                                  n_tri, s2b, aspb, ex_rad)
+        st.room(2 * nbad + 8, nbad + 8)
+        RP = RoundPoints(np.empty(nbad, np.int64), np.empty(nbad), np.empty(nbad),
+                         np.empty(nbad, np.int32), np.empty(nbad, np.int32),
+                         np.empty(nbad, np.int32))
+        work = K.progress_measure(st.mesh, st.marks, n_tri, B)
         if best is None or _better(work, best[0]):
             best = (_best_of(work, best[0] if best else None), rounds)
         elif rounds - best[1] > STALL_ROUNDS:
             return "stalled: the number of bad triangles stopped decreasing"
-        K.round_points(st.P, st.V, st.TW, st.C, run.APEX, out, nbad, centroid, *bufs)
+        K.round_points(st.mesh, st.APEX, out, nbad, centroid, RP)
         i, done = 0, 0
         while True:
-            code, i, d = K.round_insert(st.P, st.V, st.TW, st.C, st.VE, st.ALIVE, run.AMAX,
-                                        run.VSEG, run.CT, nbad, max_v, max_t, run.stack, *bufs,
-                                        run.min_len2, i)
+            code, i, d = K.round_insert(st.mesh, st.marks, st.CT, nbad, max_v, max_t, st.stack,
+                                        RP, st.min_len2, i)
             done += d
             if code == OK:
                 break
             if code != FULL:
                 raise _drv.internal_error("an all-triangles round failed", code)
-            _grow_for(run, code)
+            st.grow_for()
         rounds += 1
-        if run.tracing:
-            amin, h0, h1, h2 = K.quality_summary(st.P, st.V, st.ALIVE, int(run.CT[K.N_TRI]), e_deg)
-            rows.append((run.CT[K.N_V], amin, h0, h1, h2))
+        if st.tracing:
+            amin, h0, h1, h2 = K.quality_summary(st.mesh, int(st.CT[K.N_TRI]), e_deg)
+            rows.append((st.CT[K.N_V], amin, h0, h1, h2))
         report_progress()
         if done == 0:
             return "stalled: no point could be inserted"

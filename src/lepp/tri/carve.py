@@ -5,7 +5,7 @@ import numpy as np
 from .._jit import njit
 from .._codes import NONE, HULL
 from ..predicates import orient2d
-from .mesh import nxt, prv
+from .mesh import nxt, turn_ccw, turn_cw
 
 
 @njit
@@ -122,9 +122,11 @@ def _on_ray(P, a, b, x):
 
 
 @njit
-def edge_toward(P, V, TW, VE, a, b):
+def edge_toward(M, a, b):
     """The half-edge leaving a along the ray a -> b (first piece of segment a-b), or NONE."""
-    start = VE[a]
+    P = M.P
+    V = M.V
+    start = M.VE[a]
     if start < 0:
         return NONE
     e = start
@@ -133,10 +135,9 @@ def edge_toward(P, V, TW, VE, a, b):
         guard += 1
         if _on_ray(P, a, b, V[nxt(e)]):
             return e
-        f = TW[prv(e)]
-        if f < 0:
+        e = turn_ccw(M.TW, e)
+        if e < 0:
             break
-        e = f
         if e == start:
             return NONE
     # boundary reached: go clockwise
@@ -144,10 +145,9 @@ def edge_toward(P, V, TW, VE, a, b):
     guard = 0
     while guard < V.shape[0]:
         guard += 1
-        f = TW[e]
-        if f < 0:
+        e = turn_cw(M.TW, e)
+        if e < 0:
             return NONE
-        e = nxt(f)
         if e == start:
             return NONE
         if _on_ray(P, a, b, V[nxt(e)]):

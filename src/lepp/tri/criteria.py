@@ -63,7 +63,7 @@ vertices of the segment with marker k.
 import math
 
 from .._jit import njit
-from .mesh import nxt, prv
+from .mesh import nxt, prv, turn_ccw, turn_cw
 
 SHELL_ANGLE = 60.0  # degrees: input angles below this get concentric shells (and apex_shell)
 EXEMPT_NONE = 0
@@ -73,12 +73,14 @@ EXEMPT_CAUSES = {EXEMPT_INPUT_ANGLE: "input_angle", EXEMPT_APEX_SHELL: "apex_she
 
 
 @njit(refcount=False)
-def tri_quality(P, V, t):
+def tri_quality(M, t):
     """(sin^2 of the smallest angle, longest^2, twice the area, index of the min corner).
 
     sin(A) = 2 area / (b c) at the corner A opposite the shortest edge, b and c the two
     edges beside it: no trigonometry.
     """
+    P = M.P
+    V = M.V
     e = 3 * t
     a = V[e]
     b = V[e + 1]
@@ -101,8 +103,10 @@ def tri_quality(P, V, t):
 
 
 @njit(refcount=False)
-def wedge_angle(P, V, TW, C, t, k):
-    """Angle (radians) of the domain wedge at corner k of t between constrained edges."""
+def wedge_angle(M, t, k):
+    """Angle (radians) of the domain wedge at corner k of t between constrained edges
+    (the walks around v step with mesh.turn_ccw and turn_cw)."""
+    P, V, TW, C, VE, ALIVE = M
     v = V[3 * t + k]
     start = 3 * t + k
     # counter-clockwise side
@@ -112,7 +116,7 @@ def wedge_angle(P, V, TW, C, t, k):
         if C[g] != 0 or TW[g] < 0:
             y = V[g]
             break
-        e = TW[g]
+        e = turn_ccw(TW, e)
         if e == start:
             return 2.0 * math.pi  # no constrained edge at v
     e = start
@@ -120,7 +124,7 @@ def wedge_angle(P, V, TW, C, t, k):
         if C[e] != 0 or TW[e] < 0:
             x = V[nxt(e)]
             break
-        e = nxt(TW[e])
+        e = turn_cw(TW, e)
         if e == start:
             return 2.0 * math.pi
     ux = P[x, 0] - P[v, 0]
@@ -134,9 +138,12 @@ def wedge_angle(P, V, TW, C, t, k):
 
 
 @njit(refcount=False)
-def exempt_shape(P, V, TW, C, APEX, t, ex_rad):
+def exempt_shape(M, K, t, ex_rad):
     """Triangle t has a corner below ex_rad, and every such corner is at a PSLG vertex
     inside a wedge narrower than ex_rad (the module's definition)."""
+    P = M.P
+    V = M.V
+    APEX = K.APEX
     nsmall = 0
     sb = math.sin(ex_rad) ** 2
     for k in range(3):
@@ -151,15 +158,20 @@ def exempt_shape(P, V, TW, C, APEX, t, ex_rad):
         cr = ux * wy - uy * wx
         if dot > 0.0 and cr * cr < sb * (ux * ux + uy * uy) * (wx * wx + wy * wy):
             nsmall += 1
-            if APEX[o] != 2 or wedge_angle(P, V, TW, C, t, k) >= ex_rad:
+            if APEX[o] != 2 or wedge_angle(M, t, k) >= ex_rad:
                 return False
     return nsmall > 0
 
 
 @njit(refcount=False)
-def shortest_edge_across_apex(P, V, APEX, VSEG, SEGEND, t):
+def shortest_edge_across_apex(M, K, t):
     """The shortest edge of t joins Steiner points of two different input segments that
     share an end vertex (an apex, APEX != 0) and make an angle below SHELL_ANGLE there."""
+    P = M.P
+    V = M.V
+    APEX = K.APEX
+    VSEG = K.VSEG
+    SEGEND = K.SEGEND
     e = 3 * t
     best = 0
     bl = math.inf
@@ -197,12 +209,14 @@ def shortest_edge_across_apex(P, V, APEX, VSEG, SEGEND, t):
 
 
 @njit(refcount=False)
-def badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, s2b, aspb, ex_rad):
-    """(bad, key, exempt cause: an EXEMPT_* code) of triangle t.  key: smaller is worse (ordered variant): sin^2 of
+def badness(M, K, t, B):
+    """(bad, key, exempt cause: an EXEMPT_* code) of triangle t of mesh M (marks K, the
+    criteria B: tri/state.py).  key: smaller is worse (ordered variant): sin^2 of
     the smallest angle under the angle criterion alone, 1 / aspect under the aspect
     criterion alone, the smaller of the two ratios to their bounds under both; shape
     targets come before area-only targets (key >= 2, largest area first)."""
-    s2, lmax, area2, corner = tri_quality(P, V, t)
+    s2b, aspb, ex_rad = B
+    s2, lmax, area2, corner = tri_quality(M, t)
     # aspect ratio = longest edge / smallest height = lmax / (area2 / sqrt(lmax))
     asp = lmax / area2
     qbad = s2 < s2b or asp > aspb
@@ -214,13 +228,13 @@ def badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, s2b, aspb, ex_rad):
         key = min(s2 / s2b, aspb / asp)
     exempt = EXEMPT_NONE
     if qbad and ex_rad > 0.0:
-        if exempt_shape(P, V, TW, C, APEX, t, ex_rad):
+        if exempt_shape(M, K, t, ex_rad):
             exempt = EXEMPT_INPUT_ANGLE
-        elif shortest_edge_across_apex(P, V, APEX, VSEG, SEGEND, t):
+        elif shortest_edge_across_apex(M, K, t):
             exempt = EXEMPT_APEX_SHELL
         if exempt != EXEMPT_NONE:
             qbad = False
-    abad = 0.5 * area2 > AMAX[t]
+    abad = 0.5 * area2 > K.AMAX[t]
     if abad and not qbad:
         key = 2.0 + 1.0 / (0.5 * area2)  # after every quality target, largest first
     return qbad or abad, key, exempt

@@ -241,12 +241,15 @@ def _segment_cells(xy, seg, k, x0, y0, h, nx, ny, out, m):
 
 
 @njit(refcount=False)
-def _walk_on_segment(P, V, TW, VE, a, b, out, m):
+def _walk_on_segment(M, a, b, out, m):
     """Write the vertices lying exactly on the open segment a-b to out[m:], in order from
     a, by walking the (unconstrained) triangulation from a to b through the triangles the
     segment crosses.  Returns (code, m): OK with the new m; FULL if `out` is full (grow
     it, keeping out[:m], and walk this segment again); FAILED if the walk failed (an
     inconsistent mesh: the bounding triangle holds every segment)."""
+    P = M.P
+    V = M.V
+    TW = M.TW
     guard = 0
     m0 = m
     while a != b:
@@ -254,7 +257,7 @@ def _walk_on_segment(P, V, TW, VE, a, b, out, m):
         ay = P[a, 1]
         bx = P[b, 0]
         by = P[b, 1]
-        where, e = wedge_toward(P, V, TW, VE, a, b)
+        where, e = wedge_toward(M, a, b)
         if where == FAILED:
             return FAILED, m0
         if where == ON_VERTEX:
@@ -287,7 +290,7 @@ def _walk_on_segment(P, V, TW, VE, a, b, out, m):
 
 
 @njit
-def vertices_on_segments(P, V, TW, VE, seg, rows, n_super):
+def vertices_on_segments(M, seg, rows, n_super):
     """The vertices lying exactly on the interior of the segments seg[rows] (vertex ids
     without the n_super offset), found by walks in the triangulation before any segment
     is inserted: cost proportional to the triangles the segments cross.
@@ -304,7 +307,7 @@ def vertices_on_segments(P, V, TW, VE, seg, rows, n_super):
         a = seg[rows[k], 0] + n_super
         b = seg[rows[k], 1] + n_super
         while True:
-            code, m2 = _walk_on_segment(P, V, TW, VE, a, b, out, m)
+            code, m2 = _walk_on_segment(M, a, b, out, m)
             if code != FULL:
                 break
             grown = np.empty(2 * out.shape[0], np.int64)
@@ -320,17 +323,17 @@ def vertices_on_segments(P, V, TW, VE, seg, rows, n_super):
 
 
 @njit
-def find_vertices(P, V, TW, ALIVE, qx, qy, starts, n_tri):
+def find_vertices(M, qx, qy, starts, n_tri):
     """For each point (qx[k], qy[k]): the vertex at exactly that position, or NONE
     (point location walking from half-edge starts[k])."""
     n = qx.shape[0]
     out = np.full(n, NONE, np.int64)
     for k in range(n):
-        e, where = locate(P, V, TW, ALIVE, qx[k], qy[k], starts[k], n_tri)
+        e, where = locate(M, qx[k], qy[k], starts[k], n_tri)
         if where == WALK_FAILED:
-            e, where = locate_scan(P, V, ALIVE, qx[k], qy[k], n_tri)
+            e, where = locate_scan(M, qx[k], qy[k], n_tri)
         if where == ON_VERTEX:
-            out[k] = V[e]
+            out[k] = M.V[e]
     return out
 
 

@@ -63,9 +63,11 @@ def insertion_order(xy):
 
 # --------------------------------------------------------------------------- location
 @njit(refcount=False)
-def _settle(P, V, e0, nzero, zedge, px, py):
+def _settle(M, e0, nzero, zedge, px, py):
     """Where (px, py) is in the triangle of e0, given that no edge has it strictly on the
     right and `nzero` edges (the last one `zedge`) have it on their line."""
+    P = M.P
+    V = M.V
     if nzero == 0:
         return e0, IN_TRIANGLE
     if nzero == 1:
@@ -80,7 +82,7 @@ def _settle(P, V, e0, nzero, zedge, px, py):
 
 
 @njit(refcount=False)
-def locate(P, V, TW, ALIVE, px, py, start, n_tri):
+def locate(M, px, py, start, n_tri):
     """Walk from half-edge `start` to the triangle containing (px, py).
 
     Returns (e, code): IN_TRIANGLE strictly inside triangle e // 3; ON_EDGE on the edge of
@@ -90,6 +92,9 @@ def locate(P, V, TW, ALIVE, px, py, start, n_tri):
     A remembering stochastic walk (xorshift with a fixed seed: deterministic) that
     terminates in any triangulation, Delaunay or not.
     """
+    P = M.P
+    V = M.V
+    TW = M.TW
     t = start // 3
     seed = np.uint32(2463534242)
     prev_t = NONE
@@ -139,13 +144,16 @@ def locate(P, V, TW, ALIVE, px, py, start, n_tri):
                     moved = True
                     break
         if not moved:
-            return _settle(P, V, e0, nzero, zedge, px, py)
+            return _settle(M, e0, nzero, zedge, px, py)
     return start, WALK_FAILED
 
 
 @njit(refcount=False)
-def locate_scan(P, V, ALIVE, px, py, n_tri):
+def locate_scan(M, px, py, n_tri):
     """Brute-force location (fallback); same result codes as locate."""
+    P = M.P
+    V = M.V
+    ALIVE = M.ALIVE
     for t in range(n_tri):
         if ALIVE[t] == 0:
             continue
@@ -166,13 +174,13 @@ def locate_scan(P, V, ALIVE, px, py, n_tri):
                 zedge = e
         if neg:
             continue
-        return _settle(P, V, e0, nzero, zedge, px, py)
+        return _settle(M, e0, nzero, zedge, px, py)
     return NONE, OUTSIDE
 
 
 # --------------------------------------------------------------------------- legalise
 @njit(refcount=False)
-def lawson(P, V, TW, C, VE, stack, ns, mode):
+def lawson(M, stack, ns, mode):
     """The one constrained Lawson loop: flip the free edges of stack[:ns] that are not
     locally Delaunay, and what the flips expose, until the stack is empty.
 
@@ -203,6 +211,7 @@ def lawson(P, V, TW, C, VE, stack, ns, mode):
     grow the stack (keeping stack[:ns]) and call again with the returned ns; FAILED after
     1e8 steps (an inconsistent mesh).
     """
+    P, V, TW, C, VE, ALIVE = M
     flips = 0
     w = 2 if mode == LAWSON_PAIRS else 1
     push = 2 if mode == LAWSON_AROUND else 4
@@ -215,7 +224,7 @@ def lawson(P, V, TW, C, VE, stack, ns, mode):
             return FAILED, ns, flips
         ns -= w
         if mode == LAWSON_PAIRS:
-            e = find_edge(V, TW, VE, stack[ns], stack[ns + 1])
+            e = find_edge(M, stack[ns], stack[ns + 1])
             if e < 0:
                 continue
         else:
@@ -257,7 +266,7 @@ def lawson(P, V, TW, C, VE, stack, ns, mode):
 
 
 @njit(refcount=False)
-def legalize_around(P, V, TW, C, VE, p, stack, nstack):
+def legalize_around(M, p, stack, nstack):
     """Lawson flips after inserting vertex p.
 
     `stack[:nstack]` holds half-edges whose opposite vertex is p.  An edge is flipped when
@@ -269,12 +278,12 @@ def legalize_around(P, V, TW, C, VE, p, stack, nstack):
     but not legal around p: callers size the stack so that this cannot happen and treat
     it as an internal failure).
     """
-    code, ns, flips = lawson(P, V, TW, C, VE, stack, nstack, LAWSON_AROUND)
+    code, ns, flips = lawson(M, stack, nstack, LAWSON_AROUND)
     return code, flips
 
 
 @njit(refcount=False)
-def legalize_star(P, V, TW, C, VE, p, stack):
+def legalize_star(M, p, stack):
     """Start constrained Lawson flips over every edge of the star of p and what they expose.
 
     `legalize_around` checks only the edges opposite p, which suffices when p lies in the
@@ -286,7 +295,7 @@ def legalize_star(P, V, TW, C, VE, p, stack):
     does not fit the stack (nothing changed: grow it and call again), FULL with ns > 0
     when the flips ran out of room (grow the stack keeping stack[:ns] and continue with
     lawson(..., ns, LAWSON_STAR))."""
-    m = star_of(V, TW, VE, p, stack)
+    m = star_of(M, p, stack)
     if m == stack.shape[0] or 3 * m > stack.shape[0]:
         return FULL, 0, 0
     # the triangles of the star -> their three half-edges, in place from the end
@@ -295,11 +304,11 @@ def legalize_star(P, V, TW, C, VE, p, stack):
         stack[3 * i] = 3 * t
         stack[3 * i + 1] = 3 * t + 1
         stack[3 * i + 2] = 3 * t + 2
-    return lawson(P, V, TW, C, VE, stack, 3 * m, LAWSON_STAR)
+    return lawson(M, stack, 3 * m, LAWSON_STAR)
 
 
 @njit(refcount=False)
-def insert_point(P, V, TW, C, VE, ALIVE, p, e, where, n_tri, stack):
+def insert_point(M, p, e, where, n_tri, stack):
     """Insert vertex p located at (e, where) as returned by locate; return (n_tri, code).
 
     where IN_TRIANGLE: inside triangle e // 3 (1 -> 3); ON_EDGE: on the edge of e (2 -> 4,
@@ -307,13 +316,14 @@ def insert_point(P, V, TW, C, VE, ALIVE, p, e, where, n_tri, stack):
     a stack of at least n_vertices + 1 entries (code FAILED otherwise: see
     legalize_around).
     """
+    P, V, TW, C, VE, ALIVE = M
     if where == IN_TRIANGLE:
         t = e // 3
         split_triangle(V, TW, C, VE, ALIVE, t, n_tri, n_tri + 1, p)
         stack[0] = 3 * t
         stack[1] = 3 * n_tri
         stack[2] = 3 * (n_tri + 1)
-        code, flips = legalize_around(P, V, TW, C, VE, p, stack, 3)
+        code, flips = legalize_around(M, p, stack, 3)
         return n_tri + 2, (OK if code == OK else FAILED)
     t0 = e // 3
     f = TW[e]
@@ -327,13 +337,17 @@ def insert_point(P, V, TW, C, VE, ALIVE, p, e, where, n_tri, stack):
         stack[3] = 3 * (n_tri + 1)
         ns = 4
         used = 2
-    code, flips = legalize_around(P, V, TW, C, VE, p, stack, ns)
+    code, flips = legalize_around(M, p, stack, ns)
     return n_tri + used, (OK if code == OK else FAILED)
 
 
 @njit(refcount=False)
-def init_bounding(V, TW, ALIVE, VE):
+def init_bounding(M):
     """The bounding triangle (vertices 0, 1, 2, counter-clockwise) as the whole mesh."""
+    V = M.V
+    TW = M.TW
+    ALIVE = M.ALIVE
+    VE = M.VE
     V[0] = 0
     V[1] = 1
     V[2] = 2
@@ -348,7 +362,7 @@ def init_bounding(V, TW, ALIVE, VE):
 
 
 @njit
-def insert_vertices(P, V, TW, C, VE, ALIVE, order, dup, n_tri, start, i0):
+def insert_vertices(M, order, dup, n_tri, start, i0):
     """Insert the vertices order[i0:] (internal ids) one by one, walking from half-edge
     `start` (the vertex inserted last: VE of it).
 
@@ -359,15 +373,16 @@ def insert_vertices(P, V, TW, C, VE, ALIVE, order, dup, n_tri, start, i0):
     ALIVE and call again with i0 = i and start = last); FAILED if vertex order[i] lies
     outside the mesh.
     """
+    P, V, TW, C, VE, ALIVE = M
     stack = np.empty(P.shape[0] + 16, np.int32)  # the link of p bounds the stack
     last = start
     for i in range(i0, order.shape[0]):
         p = order[i]
         px = P[p, 0]
         py = P[p, 1]
-        e, where = locate(P, V, TW, ALIVE, px, py, last, n_tri)
+        e, where = locate(M, px, py, last, n_tri)
         if where == WALK_FAILED:
-            e, where = locate_scan(P, V, ALIVE, px, py, n_tri)
+            e, where = locate_scan(M, px, py, n_tri)
         if where == ON_VERTEX:
             dup[p] = V[e]
             continue
@@ -375,7 +390,7 @@ def insert_vertices(P, V, TW, C, VE, ALIVE, order, dup, n_tri, start, i0):
             return n_tri, FAILED, i, last
         if 3 * (n_tri + 2) > V.shape[0] or n_tri + 2 > ALIVE.shape[0]:
             return n_tri, FULL, i, last
-        n_tri, code = insert_point(P, V, TW, C, VE, ALIVE, p, e, where, n_tri, stack)
+        n_tri, code = insert_point(M, p, e, where, n_tri, stack)
         if code != OK:
             return n_tri, code, i, last
         last = VE[p]
@@ -383,13 +398,16 @@ def insert_vertices(P, V, TW, C, VE, ALIVE, order, dup, n_tri, start, i0):
 
 
 @njit(refcount=False)
-def legalize_all(P, V, TW, C, VE, ALIVE, n_tri, stack):
+def legalize_all(M, n_tri, stack):
     """Make any triangulation constrained Delaunay: every free interior edge of the alive
     triangles goes on the stack (as LAWSON_STAR half-edges, highest first), then the one
     Lawson loop.  The fallback after refinement; the incremental routines normally
     leave nothing for it to do.  `stack` needs 3 n_tri entries at least.  Returns
     (code, ns, flips) as lawson (FULL: grow the stack keeping stack[:ns], continue with
     lawson(..., ns, LAWSON_STAR))."""
+    TW = M.TW
+    C = M.C
+    ALIVE = M.ALIVE
     ns = 0
     for e in range(3 * n_tri - 1, -1, -1):
         f = TW[e]
@@ -399,17 +417,20 @@ def legalize_all(P, V, TW, C, VE, ALIVE, n_tri, stack):
             return FULL, 0, 0
         stack[ns] = e
         ns += 1
-    return lawson(P, V, TW, C, VE, stack, ns, LAWSON_STAR)
+    return lawson(M, stack, ns, LAWSON_STAR)
 
 
 @njit(refcount=False)
-def count_inverted(P, V, ALIVE, n_tri):
+def count_inverted(M, n_tri):
     """Alive triangles that are not strictly counter-clockwise (exact orient2d).
 
     Zero in every valid mesh: the drivers check it after the CDT and after refinement,
     so that a mesh broken by an internal failure (for instance inexact predicates on
     coordinates outside their range, which let a flip fold a quadrilateral) is reported
     as an internal error instead of being returned."""
+    P = M.P
+    V = M.V
+    ALIVE = M.ALIVE
     bad = 0
     for t in range(n_tri):
         if ALIVE[t] == 0:
@@ -422,11 +443,11 @@ def count_inverted(P, V, ALIVE, n_tri):
     return bad
 
 
-def build_delaunay(P, V, TW, C, VE, ALIVE, order, dup):
-    """Delaunay triangulation of the vertices `order` inside the bounding triangle P[0:3].
+def build_delaunay(M, order, dup):
+    """Delaunay triangulation of the vertices `order` inside the bounding triangle M.P[0:3].
 
     Returns (n_tri, code, i, last); see insert_vertices.  Plain Python: two calls,
     nothing to compile.
     """
-    n_tri = init_bounding(V, TW, ALIVE, VE)
-    return insert_vertices(P, V, TW, C, VE, ALIVE, order, dup, int(n_tri), 0, 0)
+    n_tri = init_bounding(M)
+    return insert_vertices(M, order, dup, int(n_tri), 0, 0)

@@ -32,8 +32,10 @@ def _longer(l1, a1, b1, l2, a2, b2):
 
 
 @njit(refcount=False)
-def _extreme_edge(P, V, t, longest):
+def _extreme_edge(M, t, longest):
     """Half-edge of the longest (or shortest) edge of triangle t in the total order."""
+    P = M.P
+    V = M.V
     e = 3 * t
     best = e
     ba = V[e]
@@ -53,19 +55,19 @@ def _extreme_edge(P, V, t, longest):
 
 
 @njit(refcount=False)
-def longest_edge(P, V, t):
+def longest_edge(M, t):
     """Half-edge of the longest edge of triangle t (total order)."""
-    return _extreme_edge(P, V, t, True)
+    return _extreme_edge(M, t, True)
 
 
 @njit(refcount=False)
-def shortest_edge(P, V, t):
+def shortest_edge(M, t):
     """Half-edge of the shortest edge of triangle t (total order)."""
-    return _extreme_edge(P, V, t, False)
+    return _extreme_edge(M, t, False)
 
 
 @njit(refcount=False)
-def lepp_terminal(P, V, TW, C, t):
+def lepp_terminal(M, t):
     """Follow LEPP(t).  Returns (t_star, e_term, pair, around):
 
     e_term is the longest half-edge of t_star; pair is True for a terminal pair (e_term
@@ -74,7 +76,10 @@ def lepp_terminal(P, V, TW, C, t):
     has more than one triangle and every one of them has the vertex of t's smallest angle
     (the path circles that vertex).
     """
-    s = shortest_edge(P, V, t)
+    V = M.V
+    TW = M.TW
+    C = M.C
+    s = shortest_edge(M, t)
     apex = V[prv(s)]
     around = True
     steps = 0
@@ -82,7 +87,7 @@ def lepp_terminal(P, V, TW, C, t):
     guard = 0
     while True:
         guard += 1
-        e = longest_edge(P, V, cur)
+        e = longest_edge(M, cur)
         f = TW[e]
         if C[e] != 0 or f < 0 or guard > V.shape[0]:
             return cur, e, False, around and steps > 0
@@ -90,7 +95,7 @@ def lepp_terminal(P, V, TW, C, t):
         if V[3 * nb] != apex and V[3 * nb + 1] != apex and V[3 * nb + 2] != apex:
             around = False
         steps += 1
-        g = longest_edge(P, V, nb)
+        g = longest_edge(M, nb)
         if g == f:
             return nb, f, True, around and steps > 1
         cur = nb
@@ -138,7 +143,7 @@ def split_position(P, APEX, a, b):
 
 
 @njit(refcount=False)
-def choose_point(P, V, TW, C, APEX, t, centroid):
+def choose_point(M, APEX, t, centroid):
     """The point the Backward-LE-Delaunay improvement of t inserts next.
 
     Returns (mode, e, px, py): mode 0 splits the edge of half-edge e at (px, py); mode 1
@@ -152,9 +157,13 @@ def choose_point(P, V, TW, C, APEX, t, centroid):
     triangles have no angle above 120 degrees gets the centroid of its four vertices
     instead (if it lies strictly inside the pair).
     """
-    ts, e, pair, around = lepp_terminal(P, V, TW, C, t)
+    P = M.P
+    V = M.V
+    TW = M.TW
+    C = M.C
+    ts, e, pair, around = lepp_terminal(M, t)
     # boundary treatment on t*
-    short = shortest_edge(P, V, ts)
+    short = shortest_edge(M, ts)
     best = -1
     bl = -1.0
     for k in range(3):
@@ -171,7 +180,7 @@ def choose_point(P, V, TW, C, APEX, t, centroid):
     # (lie inside its diametral circle): split that edge instead, which keeps interior
     # points away from the boundary (otherwise boundary splits can cascade).
     px, py = split_position(P, APEX, V[e], V[nxt(e)])
-    enc = _encroached(P, V, TW, C, e, px, py)
+    enc = _encroached(M, e, px, py)
     if enc >= 0:
         qx, qy = split_position(P, APEX, V[enc], V[nxt(enc)])
         return 0, enc, qx, qy
@@ -208,12 +217,15 @@ def choose_point(P, V, TW, C, APEX, t, centroid):
 
 
 @njit(refcount=False)
-def _encroached(P, V, TW, C, e, px, py):
+def _encroached(M, e, px, py):
     """The longest constrained edge of the triangles of e and of its twin whose diametral
     circle holds (px, py) strictly, or -1."""
+    P = M.P
+    V = M.V
+    C = M.C
     best = -1
     bl = -1.0
-    f = TW[e]
+    f = M.TW[e]
     for side in range(2):
         h = e if side == 0 else f
         if h < 0:

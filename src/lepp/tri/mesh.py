@@ -27,6 +27,7 @@ import numpy as np
 
 from .._jit import njit
 from .._codes import NONE, HULL, SUPER  # noqa: F401  (HULL, SUPER: named here for the layout)
+from .state import Mesh
 
 
 @njit(refcount=False)
@@ -42,29 +43,56 @@ def prv(e):
 
 
 @njit(refcount=False)
-def find_edge(V, TW, VE, u, v):
+def turn_ccw(TW, e):
+    r"""The one rotation around a vertex, counter-clockwise: the half-edge leaving V[e]
+    next after e (the twin of the edge entering V[e] in e's triangle), or NONE at a
+    boundary.  ``turn_cw`` is its inverse.  Every walk around a vertex steps with these
+    two: find_edge and star_of here (and through them the Lawson loop's vertex pairs,
+    legalize_star and the refinement's queue step), recover.wedge_toward (and through it
+    the walks of crossings.vertices_on_segments), carve.edge_toward and
+    criteria.wedge_angle::
+
+                 \  turn_ccw(e) = TW[prv(e)]
+                  \
+            prv(e) ^   triangle of e
+                    \
+                     v ---- e ----> V[nxt(e)]
+                    /
+           TW[e]   / turn_cw(e) = nxt(TW[e])
+    """
+    return TW[prv(e)]
+
+
+@njit(refcount=False)
+def turn_cw(TW, e):
+    """The half-edge leaving V[e] next after e clockwise (nxt of its twin), or NONE."""
+    f = TW[e]
+    return NONE if f < 0 else nxt(f)
+
+
+@njit(refcount=False)
+def find_edge(M, u, v):
     """Half-edge u -> v, or NONE.  Rotates around u (both ways past boundaries)."""
-    start = VE[u]
+    V = M.V
+    TW = M.TW
+    start = M.VE[u]
     if start < 0:
         return NONE
     e = start
-    # counter-clockwise: a -> x, then twin of the edge entering a
     while True:
         if V[nxt(e)] == v:
             return e
-        f = TW[prv(e)]
-        if f < 0:
+        e = turn_ccw(TW, e)
+        if e < 0:
             break
-        e = f
         if e == start:
             return NONE
     # hit a boundary: rotate clockwise from start
     e = start
     while True:
-        f = TW[e]
-        if f < 0:
+        e = turn_cw(TW, e)
+        if e < 0:
             return NONE
-        e = nxt(f)
         if V[nxt(e)] == v:
             return e
         if e == start:
@@ -72,7 +100,7 @@ def find_edge(V, TW, VE, u, v):
 
 
 def new_state(n_vertices_cap, n_triangles_cap):
-    """Allocate empty engine arrays (the Python driver owns capacity)."""
+    """Allocate an empty Mesh (tri/state.py; the Python driver owns capacity)."""
     ne = 3 * n_triangles_cap
     V = np.full(ne, NONE, np.int32)
     TW = np.full(ne, NONE, np.int32)
@@ -80,7 +108,7 @@ def new_state(n_vertices_cap, n_triangles_cap):
     ALIVE = np.zeros(n_triangles_cap, np.uint8)
     VE = np.full(n_vertices_cap, NONE, np.int32)
     P = np.zeros((n_vertices_cap, 2), np.float64)
-    return P, V, TW, C, VE, ALIVE
+    return Mesh(P, V, TW, C, VE, ALIVE)
 
 
 def grow(arr, new_len, fill):
@@ -91,9 +119,11 @@ def grow(arr, new_len, fill):
 
 
 @njit(refcount=False)
-def star_of(V, TW, VE, p, out):
-    """Triangles around vertex p into `out` (at most its length); returns their count."""
-    start = VE[p]
+def star_of(M, p, out):
+    """Triangles around vertex p into `out` (at most its length); returns their count.
+    Order: counter-clockwise from VE[p], then (past a boundary) clockwise from it."""
+    TW = M.TW
+    start = M.VE[p]
     e = start
     n = 0
     boundary = False
@@ -101,20 +131,18 @@ def star_of(V, TW, VE, p, out):
         if n < out.shape[0]:
             out[n] = e // 3
         n += 1
-        f = TW[prv(e)]
-        if f < 0:
+        e = turn_ccw(TW, e)
+        if e < 0:
             boundary = True
             break
-        e = f
         if e == start:
             break
     if boundary:
         e = start
         while True:
-            f = TW[e]
-            if f < 0:
+            e = turn_cw(TW, e)
+            if e < 0:
                 break
-            e = nxt(f)
             if n < out.shape[0]:
                 out[n] = e // 3
             n += 1

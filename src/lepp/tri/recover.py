@@ -8,9 +8,15 @@ from .._jit import njit
 from .._codes import (NONE, OK, FAILED, CROSSING, FULL, HULL, LAWSON_PAIRS, ON_VERTEX,
                       IN_TRIANGLE)
 from ..predicates import orient2d
-from .mesh import nxt, prv, find_edge
+from .mesh import nxt, prv, find_edge, turn_ccw
 from .delaunay import lawson
 from .topology import flip
+
+# slots of the resumable state ST of insert_segments (int64, N_ST)
+ST_SEG = 0         # the segment at hand
+ST_LAWSON = 1      # entries of its legalisation left on lbuf (0: none)
+ST_FROM = 2        # the vertex of segment ST[ST_SEG] to continue from (NONE: its start)
+N_ST = 3
 
 
 @njit(refcount=False)
@@ -27,7 +33,7 @@ def _mark(C, TW, h, mark):
 
 
 @njit(refcount=False)
-def wedge_toward(P, V, TW, VE, a, b):
+def wedge_toward(M, a, b):
     r"""The one wedge walk: rotate around vertex a (counter-clockwise) to where the ray
     a -> b leaves it.
 
@@ -42,11 +48,13 @@ def wedge_toward(P, V, TW, VE, a, b):
                /   \  --> b   crossing the edge x -> y (nxt(e))
               a --e-- x
     """
+    P = M.P
+    V = M.V
     ax = P[a, 0]
     ay = P[a, 1]
     bx = P[b, 0]
     by = P[b, 1]
-    start = VE[a]
+    start = M.VE[a]
     if start < 0:
         return FAILED, NONE
     e = start
@@ -66,51 +74,51 @@ def wedge_toward(P, V, TW, VE, a, b):
             oy = orient2d(ax, ay, P[y, 0], P[y, 1], bx, by)
             if oy < 0.0:
                 return IN_TRIANGLE, e
-        f = TW[prv(e)]
-        if f < 0:
+        e = turn_ccw(M.TW, e)
+        if e < 0:
             return FAILED, NONE
-        e = f
         if e == start:
             return FAILED, NONE
 
 
 @njit(refcount=False)
-def insert_segments(P, V, TW, C, VE, ends, marks, offset, qbuf, lbuf, ST):
+def insert_segments(M, ends, marks, offset, qbuf, lbuf, ST):
     """insert_segment for every segment ends[k] + offset with marker marks[k], resumable.
 
     One call for all the segments (a Python loop over a million segments cost more than
-    the insertions).  ST (int64, 3) is the resumable state, (0, 0, NONE) on the first
-    call: ST[0] the segment at hand, ST[1] the entries of a legalisation left on lbuf,
-    ST[2] the vertex of segment ST[0] to continue from (NONE: its first endpoint).
-    Returns (code, info): OK when all are in; FULL when a buffer is too small (ST[1] > 0:
-    grow lbuf keeping lbuf[:ST[1]]; else grow qbuf and lbuf), then call again with the
-    same ST -- the result is the same as with large buffers; CROSSING (info: the marker
-    of the crossed constrained edge) or FAILED for segment ST[0].
+    the insertions).  ST (int64, N_ST) is the resumable state, (0, 0, NONE) on the
+    first call, by the slots ST_SEG (the segment at hand), ST_LAWSON (the entries of a
+    legalisation left on lbuf) and ST_FROM (the vertex of that segment to continue
+    from; NONE: its first endpoint).  Returns (code, info): OK when all are in; FULL when
+    a buffer is too small (ST[ST_LAWSON] > 0: grow lbuf keeping lbuf[:ST[ST_LAWSON]];
+    else grow qbuf and lbuf), then call again with the same ST -- the result is the same
+    as with large buffers; CROSSING (info: the marker of the crossed constrained edge)
+    or FAILED for segment ST[ST_SEG].
     """
-    k = ST[0]
+    k = ST[ST_SEG]
     while k < ends.shape[0]:
         b = ends[k, 1] + offset
-        if ST[1] > 0:
-            code, ns, flips = lawson(P, V, TW, C, VE, lbuf, ST[1], LAWSON_PAIRS)
+        if ST[ST_LAWSON] > 0:
+            code, ns, flips = lawson(M, lbuf, ST[ST_LAWSON], LAWSON_PAIRS)
             if code != OK:
-                ST[1] = ns
+                ST[ST_LAWSON] = ns
                 return code, 0
-            ST[1] = 0
-        a = ends[k, 0] + offset if ST[2] == NONE else ST[2]
-        code, info, a, ns = insert_segment(P, V, TW, C, VE, a, b, marks[k], qbuf, lbuf)
+            ST[ST_LAWSON] = 0
+        a = ends[k, 0] + offset if ST[ST_FROM] == NONE else ST[ST_FROM]
+        code, info, a, ns = insert_segment(M, a, b, marks[k], qbuf, lbuf)
         if code != OK:
-            ST[0] = k
-            ST[1] = ns
-            ST[2] = a
+            ST[ST_SEG] = k
+            ST[ST_LAWSON] = ns
+            ST[ST_FROM] = a
             return code, info
-        ST[2] = NONE
+        ST[ST_FROM] = NONE
         k += 1
-        ST[0] = k
+        ST[ST_SEG] = k
     return OK, 0
 
 
 @njit(refcount=False)
-def insert_segment(P, V, TW, C, VE, a, b, mark, qbuf, lbuf):
+def insert_segment(M, a, b, mark, qbuf, lbuf):
     """Make a -> b a chain of constrained mesh edges carrying `mark`.
 
     Returns (code, info, a, ns): OK; CROSSING with info = the marker of a constrained
@@ -120,13 +128,14 @@ def insert_segment(P, V, TW, C, VE, a, b, mark, qbuf, lbuf):
     qbuf and lbuf are scratch int32 buffers (vertex pairs, flat); lbuf must hold at least
     as many pairs as qbuf (the new edges of a piece are at most the edges it crossed).
     """
+    P, V, TW, C, VE, ALIVE = M
     qcap = qbuf.shape[0] // 2
     while a != b:
         ax = P[a, 0]
         ay = P[a, 1]
         bx = P[b, 0]
         by = P[b, 1]
-        where, e = wedge_toward(P, V, TW, VE, a, b)
+        where, e = wedge_toward(M, a, b)
         if where == FAILED:
             return FAILED, -1, a, 0
         if where == ON_VERTEX:
@@ -170,7 +179,7 @@ def insert_segment(P, V, TW, C, VE, a, b, mark, qbuf, lbuf):
             v = qbuf[2 * head + 1]
             head = (head + 1) % qcap
             count -= 1
-            h = find_edge(V, TW, VE, u, v)
+            h = find_edge(M, u, v)
             if h < 0:
                 return FAILED, -1, a, 0
             f = TW[h]
@@ -198,12 +207,12 @@ def insert_segment(P, V, TW, C, VE, a, b, mark, qbuf, lbuf):
                 qbuf[2 * slot] = u
                 qbuf[2 * slot + 1] = v
                 count += 1
-        h = find_edge(V, TW, VE, a, endpoint)
+        h = find_edge(M, a, endpoint)
         if h < 0:
             return FAILED, -1, a, 0
         _mark(C, TW, h, mark)
         a = endpoint
-        code, ns, flips = lawson(P, V, TW, C, VE, lbuf, 2 * nl, LAWSON_PAIRS)
+        code, ns, flips = lawson(M, lbuf, 2 * nl, LAWSON_PAIRS)
         if code != OK:
             return code, 0, a, ns
     return OK, 0, a, 0

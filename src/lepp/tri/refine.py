@@ -5,7 +5,9 @@ non-ordered (FIFO), all-triangles (rounds: the LEPP points of every bad triangle
 insert that set).  The kernel is resumable: it returns to the Python driver when arrays
 are nearly full, on a budget, or every `chunk` insertions (progress, trace, Ctrl-C).
 
-Counters and the resumable state live in the int64 array CT, by the named slots below
+The kernels take the state as the named tuples of tri/state.py: M (Mesh), K (Marks:
+AMAX, BIN, APEX, VSEG, SEGEND), Q (Queues), T (Trace), B (Bounds, the criteria), RP
+(RoundPoints).  Counters and the resumable state live in the int64 array CT, by the named slots below
 (CT[N_TRI], ...).  The kernel returns FULL when an array or buffer is too small, with
 CT[WANT] saying which (W_*) and CT[WANT_N] how many entries it needs; the state of the
 target at hand (CT[CUR_T], CT[CUR_SIG], CT[CUR_TRIES]) and of an unfinished insertion
@@ -119,12 +121,14 @@ def signature(V, t):
 
 
 @njit(refcount=False)
-def enqueue(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, t, s2b, aspb, ex_rad):
+def enqueue(M, K, Q, CT, ordered, t, B):
     """Queue triangle t if it is bad.  Shape-bad triangles go to the primary queue (a heap
     keyed by quality for the ordered variant, a FIFO ring otherwise); triangles bad only
     by their area go to a stack of their own, served when the primary one is empty
     (their order carries no quality meaning, and a heap of a million of them is slow)."""
-    bad, key, ex = badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, s2b, aspb, ex_rad)
+    V = M.V
+    HK, HT, HS, AT, AS = Q
+    bad, key, ex = badness(M, K, t, B)
     if not bad:
         return
     if key >= 2.0:
@@ -160,11 +164,13 @@ def _ccw(P, a, b, px, py):
 
 
 @njit(refcount=False)
-def insertion_valid(P, V, TW, mode, e, px, py):
+def insertion_valid(M, mode, e, px, py):
     """Every triangle the insertion makes is strictly counter-clockwise (exact test).
 
     A rounded midpoint of a nearly flat triangle's edge can fall on the wrong side of
     another edge; inserting it would fold the mesh, so such a point is refused."""
+    P = M.P
+    V = M.V
     if mode == 1:
         t = e // 3
         a = V[3 * t]
@@ -177,7 +183,7 @@ def insertion_valid(P, V, TW, mode, e, px, py):
     # t0 = (c, a, p), t2 = (b, c, p)
     if not (_ccw(P, c, a, px, py) and _ccw(P, b, c, px, py)):
         return False
-    f = TW[e]
+    f = M.TW[e]
     if f >= 0:
         d = V[prv(f)]
         # t1 = (a, d, p), t3 = (d, b, p)
@@ -187,7 +193,7 @@ def insertion_valid(P, V, TW, mode, e, px, py):
 
 
 @njit(refcount=False)
-def insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, mode, e, px, py, stack):
+def insert_steiner(M, K, CT, mode, e, px, py, stack):
     """Insert (px, py) by splitting edge e (mode 0) or triangle e // 3 (mode 1), with the
     Lawson flips of the edges opposite it (legalize_around; the caller guarantees room
     for two triangles, one vertex and a stack of n_vertices + 16).
@@ -196,6 +202,8 @@ def insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, mode, e, px, py, stac
     constrained or boundary edge it splits (its star must then be legalised as well:
     legalize_star); code OK, or FAILED if the stack overflowed (cannot happen with that
     room)."""
+    P, V, TW, C, VE, ALIVE = M
+    AMAX = K.AMAX
     n_tri = CT[N_TRI]
     p = CT[N_V]
     P[p, 0] = px
@@ -210,13 +218,13 @@ def insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, mode, e, px, py, stac
         stack[0] = 3 * t
         stack[1] = 3 * n_tri
         stack[2] = 3 * (n_tri + 1)
-        code, flips = legalize_around(P, V, TW, C, VE, p, stack, 3)
+        code, flips = legalize_around(M, p, stack, 3)
         CT[N_TRI] = n_tri + 2
         CT[N_ALIVE] += 2
     else:
         t0 = e // 3
         f = TW[e]
-        VSEG[p] = C[e] if C[e] > 0 else 0  # the input segment p lies on, if any
+        K.VSEG[p] = C[e] if C[e] > 0 else 0  # the input segment p lies on, if any
         # a rounded point off a constrained or boundary edge's line bends the constraint
         a = V[e]
         b = V[nxt(e)]
@@ -237,21 +245,21 @@ def insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, mode, e, px, py, stac
         else:
             CT[N_TRI] = n_tri + 1
             CT[N_ALIVE] += 1
-        code, flips = legalize_around(P, V, TW, C, VE, p, stack, ns)
+        code, flips = legalize_around(M, p, stack, ns)
     return p, bent, (OK if code == OK else FAILED)
 
 
 @njit(refcount=False)
-def finish_star(P, V, TW, C, VE, CT, stack):
+def finish_star(M, CT, stack):
     """Phase PH_STAR: legalise the star of CT[PEND_P] (started, or continued from
     stack[:CT[PEND_NS]]).  Flips set CT[BENT]: the triangles they make reach one
     triangle beyond p's star, which the queue step then visits too.  Returns OK, FULL
     (CT[WANT] = W_STACK: grow the stack keeping stack[:CT[PEND_NS]]) or FAILED."""
     p = CT[PEND_P]
     if CT[PEND_NS] == 0:
-        code, ns, flips = legalize_star(P, V, TW, C, VE, p, stack)
+        code, ns, flips = legalize_star(M, p, stack)
     else:
-        code, ns, flips = lawson(P, V, TW, C, VE, stack, CT[PEND_NS], LAWSON_STAR)
+        code, ns, flips = lawson(M, stack, CT[PEND_NS], LAWSON_STAR)
     if flips > 0:
         CT[BENT] = 1
     CT[PEND_NS] = ns
@@ -262,9 +270,9 @@ def finish_star(P, V, TW, C, VE, CT, stack):
 
 
 @njit(refcount=False)
-def angle_bin(P, V, t, e_deg):
+def angle_bin(M, t, e_deg):
     """(smallest angle of t in degrees, its trace bin: 0 [0,10), 1 [10,20), 2 [20,e), 3)."""
-    s2 = tri_quality(P, V, t)[0]
+    s2 = tri_quality(M, t)[0]
     ang = math.degrees(math.asin(min(1.0, math.sqrt(s2))))
     if ang < 10.0:
         return ang, 0
@@ -276,11 +284,13 @@ def angle_bin(P, V, t, e_deg):
 
 
 @njit(refcount=False)
-def _star_for_queue(V, TW, VE, CT, p, starbuf):
+def _star_for_queue(M, CT, p, starbuf):
     """The triangles to queue after inserting p: its star and, after a bent constraint
     (CT[BENT]), the triangles across the star's outer edges.  Returns their count, or
     -1 when starbuf is too small (nothing changed)."""
-    ns = star_of(V, TW, VE, p, starbuf)
+    V = M.V
+    TW = M.TW
+    ns = star_of(M, p, starbuf)
     if ns == starbuf.shape[0]:
         return -1
     if CT[BENT] != 0:
@@ -299,31 +309,32 @@ def _star_for_queue(V, TW, VE, CT, p, starbuf):
 
 
 @njit(refcount=False)
-def _after_insert(P, V, TW, C, VE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, s2b, aspb,
-                  ex_rad, p, starbuf, BIN, hist, e_deg, TK, TT, TS, tracing, tr_cap):
+def _after_insert(M, K, Q, T, CT, ordered, B, p, starbuf, e_deg, tracing):
     """Phase PH_AFTER: queue the bad triangles around p and update the trace bins.
     Returns OK, or FULL with CT[WANT] (nothing changed) when starbuf, a queue or the
     trace lacks room for them."""
-    ns = _star_for_queue(V, TW, VE, CT, p, starbuf)
+    V = M.V
+    BIN = K.BIN
+    TR, TK, TT, TS, hist = T
+    ns = _star_for_queue(M, CT, p, starbuf)
     if ns < 0:
         CT[WANT] = W_STAR
         CT[WANT_N] = 2 * starbuf.shape[0]
         return FULL
-    if CT[Q_SIZE] + ns > HK.shape[0] or CT[A_SIZE] + ns > AT.shape[0]:
+    if CT[Q_SIZE] + ns > Q.HK.shape[0] or CT[A_SIZE] + ns > Q.AT.shape[0]:
         CT[WANT] = W_QUEUE
         CT[WANT_N] = ns
         return FULL
-    if tracing and (CT[TR_ROWS] + 1 > tr_cap or CT[TH_SIZE] + ns > TK.shape[0]):
+    if tracing and (CT[TR_ROWS] + 1 > TR.shape[0] or CT[TH_SIZE] + ns > TK.shape[0]):
         CT[WANT] = W_TRACE
         CT[WANT_N] = ns
         return FULL
     CT[BENT] = 0
     for i in range(ns):
         t = starbuf[i]
-        enqueue(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, t, s2b, aspb,
-                ex_rad)
+        enqueue(M, K, Q, CT, ordered, t, B)
         if tracing:
-            ang, nb = angle_bin(P, V, t, e_deg)
+            ang, nb = angle_bin(M, t, e_deg)
             b = BIN[t]
             if b >= 0:
                 hist[b] -= 1
@@ -334,18 +345,21 @@ def _after_insert(P, V, TW, C, VE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS,
 
 
 @njit(refcount=False)
-def trace_min(V, ALIVE, TK, TT, TS, CT):
+def trace_min(M, T, CT):
     """Current smallest angle: the top of the trace heap after dropping stale entries."""
+    TR, TK, TT, TS, hist = T
     while CT[TH_SIZE] > 0:
         t = TT[0]
-        if ALIVE[t] != 0 and TS[0] == signature(V, t):
+        if M.ALIVE[t] != 0 and TS[0] == signature(M.V, t):
             return TK[0]
         _, _, _, CT[TH_SIZE] = _heap_pop(TK, TT, TS, CT[TH_SIZE])
     return 90.0
 
 
 @njit(refcount=False)
-def _too_short(P, V, e, min_len2):
+def _too_short(M, e, min_len2):
+    P = M.P
+    V = M.V
     a = V[e]
     b = V[nxt(e)]
     dx = P[b, 0] - P[a, 0]
@@ -354,17 +368,20 @@ def _too_short(P, V, e, min_len2):
 
 
 @njit(refcount=False)
-def refine_kernel(P, V, TW, C, VE, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, variant,
-                  centroid,
-                  s2b, aspb, ex_rad, max_v, max_t, per_target, chunk, stack, starbuf,
-                  BIN, hist, TK, TT, TS, TR, tracing, min_len2, e_deg):
+def refine_kernel(M, K, Q, T, CT, B, variant, centroid, max_v, max_t, per_target, chunk,
+                  stack, starbuf, tracing, min_len2, e_deg):
     """Run the ordered (variant 0) or non-ordered (variant 1) algorithm until done.
 
     Returns OK (no target left), FULL (CT[WANT]: grow that buffer, then call again; the
     run goes on exactly where it stopped), BUDGET, PAUSE, or FAILED (an internal
     inconsistency).  Backward-LE-Delaunay-Improvement(t) of target CT[CUR_T]: insert the
     point of LEPP(t) until t is gone, the per-target cap or a budget is reached.
+    M, K, Q, T: the mesh, marks, queues and trace (tri/state.py); B the criteria.
     """
+    P, V, TW, C, VE, ALIVE = M
+    HK, HT, HS, AT, AS = Q
+    TR = T.TR
+    hist = T.hist
     ordered = variant == 0
     while True:
         if CT[CUR_T] == NONE:
@@ -395,7 +412,7 @@ def refine_kernel(P, V, TW, C, VE, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, 
                 CT[Q_SIZE] -= 1
             if ALIVE[t] == 0 or signature(V, t) != sig:
                 continue
-            bad, key2, ex = badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, s2b, aspb, ex_rad)
+            bad, key2, ex = badness(M, K, t, B)
             if not bad:
                 continue
             CT[CUR_T] = t
@@ -409,36 +426,33 @@ def refine_kernel(P, V, TW, C, VE, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, 
                 CT[WANT] = W_ROOM
                 CT[WANT_N] = 2
                 return FULL
-            mode, e, px, py = choose_point(P, V, TW, C, APEX, t, centroid)
-            if _too_short(P, V, e, min_len2) or not insertion_valid(P, V, TW, mode, e, px, py):
+            mode, e, px, py = choose_point(M, K.APEX, t, centroid)
+            if _too_short(M, e, min_len2) or not insertion_valid(M, mode, e, px, py):
                 # the cascade reached the resolution floor, or the rounded point would
                 # fold the mesh: give this target up (reported)
                 CT[N_GIVEN_UP] += 1
                 CT[CUR_T] = NONE
                 continue
-            p, bent, code = insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, mode, e,
-                                           px, py, stack)
+            p, bent, code = insert_steiner(M, K, CT, mode, e, px, py, stack)
             if code != OK:
                 return FAILED
             CT[PEND_P] = p
             CT[PEND_NS] = 0
             CT[PHASE] = PH_STAR if bent else PH_AFTER
         if CT[PHASE] == PH_STAR:
-            code = finish_star(P, V, TW, C, VE, CT, stack)
+            code = finish_star(M, CT, stack)
             if code != OK:
                 return code
             CT[PHASE] = PH_AFTER
         # PH_AFTER
-        code = _after_insert(P, V, TW, C, VE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT,
-                             ordered, s2b, aspb, ex_rad, CT[PEND_P], starbuf, BIN, hist, e_deg,
-                             TK, TT, TS, tracing, TR.shape[0])
+        code = _after_insert(M, K, Q, T, CT, ordered, B, CT[PEND_P], starbuf, e_deg, tracing)
         if code != OK:
             return code
         CT[N_INSERTED] += 1
         if tracing:
             r = CT[TR_ROWS]
             TR[r, 0] = CT[N_V]
-            TR[r, 1] = trace_min(V, ALIVE, TK, TT, TS, CT)
+            TR[r, 1] = trace_min(M, T, CT)
             TR[r, 2] = hist[0]
             TR[r, 3] = hist[1]
             TR[r, 4] = hist[2]
@@ -456,16 +470,16 @@ def refine_kernel(P, V, TW, C, VE, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, 
 
 
 @njit(refcount=False)
-def scan_bad(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, n_tri, s2b, aspb, ex_rad, out,
-             exempt_out, cause_out):
+def scan_bad(M, K, n_tri, B, out, exempt_out, cause_out):
     """Slots of the bad triangles (into `out`) and of the exempt ones (into exempt_out,
     their cause, a criteria.EXEMPT_* code, into cause_out); returns both counts."""
+    ALIVE = M.ALIVE
     n = 0
     m = 0
     for t in range(n_tri):
         if ALIVE[t] == 0:
             continue
-        bad, key, ex = badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, s2b, aspb, ex_rad)
+        bad, key, ex = badness(M, K, t, B)
         if bad:
             out[n] = t
             n += 1
@@ -477,12 +491,15 @@ def scan_bad(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, n_tri, s2b, aspb, ex_
 
 
 @njit(refcount=False)
-def round_points(P, V, TW, C, APEX, bad, nbad, centroid, MODE, PX, PY, EU, EW, EZ):
+def round_points(M, APEX, bad, nbad, centroid, RP):
     """All-triangles variant (paper sec. 7), first half of a round: the LEPP point of
-    every bad triangle, remembered by the vertices of its edge (slots change)."""
+    every bad triangle, remembered by the vertices of its edge (slots change), into the
+    RoundPoints RP (tri/state.py)."""
+    V = M.V
+    MODE, PX, PY, EU, EW, EZ = RP
     for i in range(nbad):
         t = bad[i]
-        mode, e, px, py = choose_point(P, V, TW, C, APEX, t, centroid)
+        mode, e, px, py = choose_point(M, APEX, t, centroid)
         MODE[i] = mode
         PX[i] = px
         PY[i] = py
@@ -492,18 +509,20 @@ def round_points(P, V, TW, C, APEX, bad, nbad, centroid, MODE, PX, PY, EU, EW, E
 
 
 @njit(refcount=False)
-def round_insert(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, nbad, max_v, max_t, stack, MODE, PX,
-                 PY, EU, EW, EZ, min_len2, i0):
+def round_insert(M, K, CT, nbad, max_v, max_t, stack, RP, min_len2, i0):
     """Second half of a round: insert the points i0, i0 + 1, ... (a point whose edge or
     triangle is gone already -- the same terminal edge found twice -- is skipped).  The
     driver makes room for every point first.  Returns (code, i, done): OK with the
     points inserted; FULL (CT[WANT] = W_STACK) when the star legalisation of point i ran
     out of stack (grow it keeping stack[:CT[PEND_NS]], call again with i0 = i: the
     legalisation is finished first); FAILED."""
+    V = M.V
+    ALIVE = M.ALIVE
+    MODE, PX, PY, EU, EW, EZ = RP
     done = 0
     i = i0
     if CT[PHASE] == PH_STAR:
-        code = finish_star(P, V, TW, C, VE, CT, stack)
+        code = finish_star(M, CT, stack)
         if code != OK:
             return code, i, done
         CT[PHASE] = PH_TARGET
@@ -511,17 +530,15 @@ def round_insert(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, nbad, max_v, max_t, sta
     while i < nbad:
         if CT[N_V] >= max_v or CT[N_ALIVE] + 2 > max_t:
             break
-        h = find_edge(V, TW, VE, EU[i], EW[i])
+        h = find_edge(M, EU[i], EW[i])
         if h < 0 or ALIVE[h // 3] == 0 or (MODE[i] == 1 and V[prv(h)] != EZ[i]):
             i += 1
             continue
-        if _too_short(P, V, h, min_len2) or \
-                not insertion_valid(P, V, TW, MODE[i], h, PX[i], PY[i]):
+        if _too_short(M, h, min_len2) or not insertion_valid(M, MODE[i], h, PX[i], PY[i]):
             CT[N_GIVEN_UP] += 1
             i += 1
             continue
-        p, bent, code = insert_steiner(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, MODE[i], h,
-                                       PX[i], PY[i], stack)
+        p, bent, code = insert_steiner(M, K, CT, MODE[i], h, PX[i], PY[i], stack)
         if code != OK:
             return FAILED, i, done
         CT[N_INSERTED] += 1
@@ -529,7 +546,7 @@ def round_insert(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, nbad, max_v, max_t, sta
         if bent:
             CT[PEND_P] = p
             CT[PEND_NS] = 0
-            code = finish_star(P, V, TW, C, VE, CT, stack)
+            code = finish_star(M, CT, stack)
             if code != OK:
                 CT[PHASE] = PH_STAR
                 return code, i, done
@@ -538,8 +555,7 @@ def round_insert(P, V, TW, C, VE, ALIVE, AMAX, VSEG, CT, nbad, max_v, max_t, sta
 
 
 @njit(refcount=False)
-def fill_queue(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, n_tri, s2b,
-               aspb, ex_rad):
+def fill_queue(M, K, Q, CT, ordered, n_tri, B):
     """(Re)build the queues of bad triangles from scratch."""
     CT[Q_HEAD] = 0
     CT[Q_SIZE] = 0
@@ -547,21 +563,24 @@ def fill_queue(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS,
     CT[A_HEAD] = 0
     CT[A_SIZE] = 0
     for t in range(n_tri):
-        if ALIVE[t] != 0:
-            enqueue(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, ordered, t, s2b, aspb,
-                ex_rad)
+        if M.ALIVE[t] != 0:
+            enqueue(M, K, Q, CT, ordered, t, B)
 
 
 @njit(refcount=False)
-def init_trace(P, V, ALIVE, n_tri, e_deg, BIN, hist, TK, TT, TS, CT):
+def init_trace(M, K, T, CT, n_tri, e_deg):
     """Angle bins of every triangle and the heap of smallest angles (trace=True)."""
+    V = M.V
+    ALIVE = M.ALIVE
+    BIN = K.BIN
+    TR, TK, TT, TS, hist = T
     hist[:] = 0
     CT[TH_SIZE] = 0
     for t in range(n_tri):
         if ALIVE[t] == 0:
             BIN[t] = -1
             continue
-        ang, nb = angle_bin(P, V, t, e_deg)
+        ang, nb = angle_bin(M, t, e_deg)
         BIN[t] = nb
         hist[nb] += 1
         if CT[TH_SIZE] < TK.shape[0]:
@@ -569,11 +588,12 @@ def init_trace(P, V, ALIVE, n_tri, e_deg, BIN, hist, TK, TT, TS, CT):
 
 
 @njit(refcount=False)
-def quality_summary(P, V, ALIVE, n_tri, e_deg):
+def quality_summary(M, n_tri, e_deg):
     """(smallest angle in degrees, counts in [0,10), [10,20), [20,e)) over alive triangles.
 
     Compares sin^2 of each triangle's smallest angle with those of the bin edges: one
     arcsine in all, not one per triangle."""
+    ALIVE = M.ALIVE
     s10 = math.sin(math.radians(10.0)) ** 2
     s20 = math.sin(math.radians(20.0)) ** 2
     se = math.sin(math.radians(e_deg)) ** 2
@@ -584,7 +604,7 @@ def quality_summary(P, V, ALIVE, n_tri, e_deg):
     for t in range(n_tri):
         if ALIVE[t] == 0:
             continue
-        s2 = tri_quality(P, V, t)[0]
+        s2 = tri_quality(M, t)[0]
         if s2 < smin:
             smin = s2
         if s2 < s10:
@@ -598,10 +618,14 @@ def quality_summary(P, V, ALIVE, n_tri, e_deg):
 
 
 @njit
-def find_apexes(P, V, TW, C, ALIVE, n_tri, shell_rad, small_rad, APEX):
+def find_apexes(M, n_tri, shell_rad, small_rad, APEX):
     """APEX[v] = 1 where two constrained edges meet at a domain angle below shell_rad
     (concentric-shell splits), 2 where one such wedge is below small_rad as well (a small
     input angle: tri/criteria.py)."""
+    V = M.V
+    TW = M.TW
+    C = M.C
+    ALIVE = M.ALIVE
     onseg = np.zeros(APEX.shape[0], np.bool_)
     for e in range(3 * n_tri):
         if ALIVE[e // 3] != 0 and (C[e] != 0 or TW[e] < 0):
@@ -613,7 +637,7 @@ def find_apexes(P, V, TW, C, ALIVE, n_tri, shell_rad, small_rad, APEX):
         for k in range(3):
             v = V[3 * t + k]
             if onseg[v] and APEX[v] != 2:
-                w = wedge_angle(P, V, TW, C, t, k)
+                w = wedge_angle(M, t, k)
                 if w < small_rad:
                     APEX[v] = 2
                 elif w < shell_rad:
@@ -621,24 +645,26 @@ def find_apexes(P, V, TW, C, ALIVE, n_tri, shell_rad, small_rad, APEX):
 
 
 @njit(refcount=False)
-def progress_measure(P, V, TW, C, ALIVE, APEX, VSEG, SEGEND, AMAX, n_tri, s2b, aspb, ex_rad):
+def progress_measure(M, K, n_tri, B):
     """Work still to do, for stall detection: (shape-bad triangles, the largest area over
     its bound, the summed area over bound of the triangles above their bound).  The run
     progresses while any of the three reaches a new minimum."""
+    ALIVE = M.ALIVE
+    AMAX = K.AMAX
     nshape = 0.0
     worst = 0.0
     total = 0.0
     for t in range(n_tri):
         if ALIVE[t] == 0:
             continue
-        s2, lmax, area2, corner = tri_quality(P, V, t)
+        s2, lmax, area2, corner = tri_quality(M, t)
         r = 0.5 * area2 / AMAX[t]
         if r > 1.0:
             total += r
             if r > worst:
                 worst = r
         else:
-            bad, key, ex = badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, s2b, aspb, ex_rad)
+            bad, key, ex = badness(M, K, t, B)
             if bad:
                 nshape += 1.0
     return nshape, worst, total
