@@ -72,7 +72,7 @@ EXEMPT_APEX_SHELL = 2
 EXEMPT_CAUSES = {EXEMPT_INPUT_ANGLE: "input_angle", EXEMPT_APEX_SHELL: "apex_shell"}
 
 
-@njit(refcount=False)
+@njit(refcount=False, inline="always")
 def tri_quality(M, t):
     """(sin^2 of the smallest angle, longest^2, twice the area, index of the min corner).
 

@@ -10,14 +10,14 @@ from ..predicates import orient2d
 from .mesh import nxt, prv
 
 
-@njit(refcount=False)
+@njit(refcount=False, inline="always")
 def _len2(P, a, b):
     dx = P[b, 0] - P[a, 0]
     dy = P[b, 1] - P[a, 1]
     return dx * dx + dy * dy
 
 
-@njit(refcount=False)
+@njit(refcount=False, inline="always")
 def _longer(l1, a1, b1, l2, a2, b2):
     """Edge 1 strictly longer than edge 2 in the fixed total order (length, ids)."""
     if l1 != l2:
@@ -31,7 +31,7 @@ def _longer(l1, a1, b1, l2, a2, b2):
     return hi1 > hi2
 
 
-@njit(refcount=False)
+@njit(refcount=False, inline="always")
 def _extreme_edge(M, t, longest):
     """Half-edge of the longest (or shortest) edge of triangle t in the total order."""
     P = M.P
@@ -54,13 +54,13 @@ def _extreme_edge(M, t, longest):
     return best
 
 
-@njit(refcount=False)
+@njit(refcount=False, inline="always")
 def longest_edge(M, t):
     """Half-edge of the longest edge of triangle t (total order)."""
     return _extreme_edge(M, t, True)
 
 
-@njit(refcount=False)
+@njit(refcount=False, inline="always")
 def shortest_edge(M, t):
     """Half-edge of the shortest edge of triangle t (total order)."""
     return _extreme_edge(M, t, False)

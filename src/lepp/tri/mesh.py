@@ -42,7 +42,7 @@ def prv(e):
     return e + 2 if e % 3 == 0 else e - 1
 
 
-@njit(refcount=False)
+@njit(refcount=False, inline="always")
 def turn_ccw(TW, e):
     r"""The one rotation around a vertex, counter-clockwise: the half-edge leaving V[e]
     next after e (the twin of the edge entering V[e] in e's triangle), or NONE at a
@@ -63,7 +63,7 @@ def turn_ccw(TW, e):
     return TW[prv(e)]
 
 
-@njit(refcount=False)
+@njit(refcount=False, inline="always")
 def turn_cw(TW, e):
     """The half-edge leaving V[e] next after e clockwise (nxt of its twin), or NONE."""
     f = TW[e]

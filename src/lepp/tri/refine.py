@@ -108,7 +108,7 @@ def _heap_pop(HK, HT, HS, size):
     return t, sig, key, size
 
 
-@njit(refcount=False)
+@njit(refcount=False, inline="always")
 def signature(V, t):
     """A key of the vertex triple of slot t (slot reuse: 't still exists' check)."""
     a = np.int64(V[3 * t])
@@ -158,12 +158,12 @@ def enqueue(M, K, Q, CT, ordered, t, B):
         CT[Q_SIZE] = size + 1
 
 
-@njit(refcount=False)
+@njit(refcount=False, inline="always")
 def _ccw(P, a, b, px, py):
     return orient2d(P[a, 0], P[a, 1], P[b, 0], P[b, 1], px, py) > 0.0
 
 
-@njit(refcount=False)
+@njit(refcount=False, inline="always")
 def insertion_valid(M, mode, e, px, py):
     """Every triangle the insertion makes is strictly counter-clockwise (exact test).
 
@@ -356,7 +356,7 @@ def trace_min(M, T, CT):
     return 90.0
 
 
-@njit(refcount=False)
+@njit(refcount=False, inline="always")
 def _too_short(M, e, min_len2):
     P = M.P
     V = M.V
