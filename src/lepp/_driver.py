@@ -53,7 +53,8 @@ class Engine:
     """Kernel arrays, their capacity, and the state handed from the CDT to refinement.
 
     Mesh arrays (tri/state.Mesh): P, V, TW, C, VE, ALIVE; ``dup[v]`` the vertex that v
-    duplicates (-1: none); ``n_tri`` triangle slots in use and ``n_v`` vertices (during
+    duplicates (-1: none; dropped, None, once build_cdt has inserted every vertex);
+    ``n_tri`` triangle slots in use and ``n_v`` vertices (during
     refinement the kernel's counters ``CT[N_TRI]``, ``CT[N_V]`` lead and are copied back
     by ``end_refinement``).  After ``start_refinement`` also the Marks, Queues and Trace
     arrays, the counters CT (tri/refine.py slots), the Lawson stack and the star buffer.

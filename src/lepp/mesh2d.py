@@ -319,6 +319,7 @@ def build_cdt(vertices, segments=None, holes=None, regions=None, segment_markers
     if repeated.size:
         report["repeated_segments"] = [int(i) for i in repeated]
     xy, seg, seg_id, added = _split_crossings(xy, seg, seg_id, eng)
+    eng.dup = None  # no vertex comes after the crossings: let the duplicate map go
     # the arrays are final now (segment recovery and carving add no vertex or triangle)
     M = eng.mesh
     P, V, TW, C, VE, ALIVE = M
