@@ -18,7 +18,7 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 # layer of a module: packages by their name, top-level modules by theirs
 PACKAGES = {"predicates", "tri", "io", "compat", "report"}
 MODULES = {"_jit", "_codes", "errors", "quality", "trimesh", "mesh2d", "refine2d", "plot",
-           "examples", "cli", "options", "_optional", "quadratic"}
+           "examples", "cli", "options", "_optional", "quadratic", "_warmup"}
 
 # who may import whom (a layer always may import itself).  From the bottom up:
 CORE_DRIVERS = {"_jit", "_codes", "errors", "predicates", "tri", "quality", "trimesh",
@@ -30,6 +30,7 @@ ALLOWED = {
     "_codes": set(),
     "errors": set(),
     "_optional": set(),                                 # the optional-import helper
+    "_warmup": {"_jit", "root", "examples"},            # helper process: cold-cache compiles
     "options": {"errors"},                              # input, options and input range
     "predicates": {"_jit"},                             # geometry enters only through it
     "tri": {"_jit", "_codes", "predicates"},            # kernels: no driver, no raise
