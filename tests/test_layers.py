@@ -19,7 +19,7 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 PACKAGES = {"predicates", "tri", "tet", "io", "compat", "report", "plc"}
 MODULES = {"_jit", "_codes", "errors", "quality", "trimesh", "mesh2d", "refine2d", "plot",
            "examples", "cli", "options", "_optional", "quadratic", "tetmesh", "mesh3d",
-           "surface", "_driver"}
+           "surface", "_driver", "_warmup"}
 
 # who may import whom (a layer always may import itself).  From the bottom up:
 CORE_DRIVERS = {"_jit", "_codes", "errors", "predicates", "tri", "quality", "trimesh",
@@ -31,6 +31,7 @@ ALLOWED = {
     "_codes": set(),
     "errors": set(),
     "_optional": set(),                                 # the optional-import helper
+    "_warmup": {"_jit", "root", "examples"},            # helper process: cold-cache compiles
     "options": {"errors"},                              # input, options and input range
     "predicates": {"_jit"},                             # geometry enters only through it
     "tri": {"_jit", "_codes", "predicates"},            # kernels: no driver, no raise
