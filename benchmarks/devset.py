@@ -30,6 +30,7 @@ on one is measured on the others):
 """
 from __future__ import annotations
 
+import importlib.util
 import math
 import sys
 from pathlib import Path
@@ -37,8 +38,8 @@ from pathlib import Path
 import numpy as np
 
 _SRC = Path(__file__).resolve().parent.parent / "src"
-if str(_SRC) not in sys.path:
-    sys.path.insert(0, str(_SRC))
+if importlib.util.find_spec("lepp") is None and str(_SRC) not in sys.path:
+    sys.path.insert(0, str(_SRC))   # the working tree's lepp when none is installed
 
 from lepp import examples as X  # noqa: E402
 # the ring helpers of lepp.examples (midpoint displacement, spike removal, the simple-ring
@@ -354,7 +355,8 @@ def tri_greenland():
             "segments": remap[b], "holes": np.zeros((0, 2)), "name": "tri_greenland"}
 
 
-_TRI_SAMPLES = ("A", "box", "double_hex", "double_hex2", "double_hex3", "face", "la",
+# ("box" is left out: its hole seed eats its whole domain, Triangle returns no triangles)
+_TRI_SAMPLES = ("A", "double_hex", "double_hex2", "double_hex3", "face", "la",
                 "square_circle_hole")
 
 _FAMILIES = [coast8, coast10, coast_rough, coast_smooth, coast_big_scale, lakes, sea, fjords,

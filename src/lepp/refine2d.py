@@ -17,7 +17,7 @@ from .tri.constrain import legalize_all
 from .tri.criteria import EXEMPT_CAUSES, SHELL_ANGLE
 
 _VARIANTS = {"ordered": 0, "non-ordered": 1, "all-triangles": 2}
-_POINTS = {"midpoint": 0, "centroid": 1}
+_POINTS = {"midpoint": 0, "centroid": 1, "offcenter": 2}  # lepp.choose_point's rule codes
 _CRITERIA = ("angle", "aspect")
 MAX_ANGLE = 34.0           # above this the algorithms are not expected to terminate
 PER_TARGET = 200           # insertions spent on one target before it is given up
@@ -257,7 +257,8 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
                   max_triangles, max_aspect, size)
     s2b, aspb, ex_rad, e_deg = shape_bounds(min_angle, criterion, max_aspect)
     var = _VARIANTS[variant]
-    centroid = _POINTS[point] == 1
+    # the point rule code of lepp.choose_point: 0 midpoint, 1 centroid, 2 + theta off-centre
+    centroid = float(_POINTS[point]) + (ex_rad if _POINTS[point] >= 2 else 0.0)
     tracing = bool(trace)
     run = _Run(st, tracing)
     _region_areas(st, run, max_area)
@@ -290,11 +291,11 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
             if var in (0, 1):
                 reason = _run_queue(st, run, var, centroid, s2b, aspb, ex_rad, e_deg, max_v,
                                     max_t, chunk, report_progress)
-                if reason is not None and reason.startswith("stalled") and not centroid:
+                if reason is not None and reason.startswith("stalled") and centroid != 1.0:
                     # safeguard: the midpoint rule fell into a self-similar cascade (a
                     # known behaviour near 30 degrees); finish with the centroid rule
-                    fallback = f"{variant}+centroid after the midpoint rule stalled"
-                    reason = _run_queue(st, run, var, True, s2b, aspb, ex_rad, e_deg,
+                    fallback = f"{variant}+centroid after the {point} rule stalled"
+                    reason = _run_queue(st, run, var, 1.0, s2b, aspb, ex_rad, e_deg,
                                         max_v, max_t, chunk, report_progress)
             else:
                 reason = _run_rounds(st, run, centroid, s2b, aspb, ex_rad, e_deg, max_v,
@@ -305,7 +306,7 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
                     fallback = "ordered+centroid after all-triangles rounds stalled"
                     if tracing:
                         run.CT[8] = 0
-                    reason = _run_queue(st, run, 0, True, s2b, aspb, ex_rad, e_deg,
+                    reason = _run_queue(st, run, 0, 1.0, s2b, aspb, ex_rad, e_deg,
                                         max_v, max_t, chunk, report_progress)
                     if tracing:
                         rows_all.extend(map(tuple, run.TR[: int(run.CT[8])]))

@@ -8,6 +8,7 @@ import math
 from .._jit import njit
 from ..predicates import orient2d
 from .mesh import nxt, prv
+from .placement import offcenter_point
 
 
 @njit(refcount=False)
@@ -151,7 +152,17 @@ def choose_point(P, V, TW, C, APEX, t, centroid):
     of t's smallest angle -- a terminal pair whose quadrilateral is convex and whose
     triangles have no angle above 120 degrees gets the centroid of its four vertices
     instead (if it lies strictly inside the pair).
+
+    `centroid` is the point rule code: 0 midpoint, 1 centroid, 2 + theta the off-centre
+    rule with corner bound theta in radians (tri/placement.py; falls back to this rule).
     """
+    if centroid >= 2.0:
+        mode, h, px, py = offcenter_point(P, V, TW, C, t, centroid - 2.0)
+        if mode == 2:
+            px, py = split_position(P, APEX, V[h], V[nxt(h)])
+            return 0, h, px, py
+        if mode >= 0:
+            return mode, h, px, py
     ts, e, pair, around = lepp_terminal(P, V, TW, C, t)
     # boundary treatment on t*
     short = shortest_edge(P, V, ts)
@@ -179,7 +190,7 @@ def choose_point(P, V, TW, C, APEX, t, centroid):
     # spokes, whose midpoint keeps every angle at that vertex: the midpoint rule then
     # rebuilds the same bad star at half the scale, forever.  There the centroid of the
     # terminal pair is used instead (a safeguard of the midpoint rule).
-    if pair and (centroid or around):
+    if pair and (centroid != 0 or around):
         f = TW[e]
         a = V[e]
         b = V[nxt(e)]
