@@ -257,6 +257,8 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
                   max_triangles, max_aspect, size)
     s2b, aspb, ex_rad, e_deg = shape_bounds(min_angle, criterion, max_aspect)
     var = _VARIANTS[variant]
+    if var == 0 and _POINTS[point] == 2:
+        var = 3  # the off-centre rule's order: smallest bad triangle first (tri/placement.py)
     # the point rule code of lepp.choose_point: 0 midpoint, 1 centroid, 2 + theta off-centre
     centroid = float(_POINTS[point]) + (ex_rad if _POINTS[point] >= 2 else 0.0)
     tracing = bool(trace)
@@ -288,7 +290,7 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
     chunk = 20000 if (callback is None and bar is None) else 5000
     try:
         while True:
-            if var in (0, 1):
+            if var in (0, 1, 3):
                 reason = _run_queue(st, run, var, centroid, s2b, aspb, ex_rad, e_deg, max_v,
                                     max_t, chunk, report_progress)
                 if reason is not None and reason.startswith("stalled") and centroid != 1.0:
@@ -397,7 +399,7 @@ def _start_trace(st, run, e_deg):
 
 def _run_queue(st, run, var, centroid, s2b, aspb, ex_rad, e_deg, max_v, max_t, chunk,
                report_progress):
-    ordered = var == 0
+    ordered = 1 if var == 0 else (2 if var == 3 else 0)  # refine.enqueue's queue order
     n_tri = int(run.CT[0])
     K.fill_queue(st.P, st.V, st.TW, st.C, st.ALIVE, run.APEX, run.VSEG, run.SEGEND, run.AMAX, run.HK, run.HT,
                  run.HS, run.AT, run.AS, run.CT, ordered, n_tri, s2b, aspb, ex_rad)

@@ -43,6 +43,19 @@ MAX_WALK = 100000
 
 
 @njit(refcount=False)
+def size_key(P, V, t):
+    """Queue key of a shape-bad triangle under the off-centre rule: its shortest edge's
+    squared length, smallest first (the ordered variant's heap; refine.enqueue)."""
+    e = 3 * t
+    lmin = math.inf
+    for k in range(3):
+        a = V[e + k]
+        b = V[e + (k + 1) % 3]
+        lmin = min(lmin, (P[b, 0] - P[a, 0]) ** 2 + (P[b, 1] - P[a, 1]) ** 2)
+    return lmin
+
+
+@njit(refcount=False)
 def _o(P, a, b, x, y):
     return orient2d(P[a, 0], P[a, 1], P[b, 0], P[b, 1], x, y)
 

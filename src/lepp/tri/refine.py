@@ -23,6 +23,7 @@ from .mesh import nxt, prv, find_edge, star_of
 from .topology import split_edge, split_triangle
 from .delaunay import legalize_around, legalize_star
 from .lepp import choose_point
+from .placement import size_key
 from .criteria import tri_quality, wedge_angle, badness, EXEMPT_NONE
 
 DONE = 0
@@ -107,6 +108,8 @@ def enqueue(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, AT, AS, CT, order
         AS[slot] = signature(V, t)
         CT[11] = size + 1
         return
+    if ordered == 2:
+        key = size_key(P, V, t)  # smallest first (the off-centre rule: tri/placement.py)
     head = CT[2]
     size = CT[3]
     cap = HK.shape[0]
@@ -283,9 +286,10 @@ def refine_kernel(P, V, TW, C, VE, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, 
                   BIN, hist, TK, TT, TS, TR, tracing, min_len2, e_deg):
     """Run the ordered (variant 0) or non-ordered (variant 1) algorithm until done.
 
+    Variant 3: the ordered heap keyed by placement.size_key (smallest triangle first).
     Returns DONE, NEED_ROOM (grow arrays, then call again), BUDGET or PAUSE.
     """
-    ordered = variant == 0
+    ordered = 1 if variant == 0 else (2 if variant == 3 else 0)
     cap_t = ALIVE.shape[0]
     cap_v = P.shape[0]
     while CT[3] > 0 or CT[11] > 0:
@@ -319,6 +323,8 @@ def refine_kernel(P, V, TW, C, VE, ALIVE, APEX, VSEG, SEGEND, AMAX, HK, HT, HS, 
         bad, key2, ex = badness(P, V, TW, C, APEX, VSEG, SEGEND, AMAX, t, s2b, aspb, ex_rad)
         if not bad:
             continue
+        if ordered == 2 and key2 < 2.0:
+            key2 = size_key(P, V, t)
         # Backward-LE-Delaunay-Improvement(t)
         tries = 0
         while True:
