@@ -27,6 +27,21 @@ empty areas).  Then, as in Ruppert's algorithm:
 - otherwise the point is inserted in the triangle that holds it (or on the free edge it
   lies on).
 
+Order.  Under the ordered variant the off-centre rule serves the bad triangles smallest
+first (``size_key``: the squared shortest edge; refine.enqueue, variant code 3), not
+worst first: the grading then grows outward from the small features (short boundary
+segments), and every coarser triangle sees the finer mesh it must grade into.  Measured
+with benchmarks/bench_vertices.py on synthetic_coastline(8) at 30 degrees: 1.126 x
+Triangle's vertices worst first, 0.977 smallest first; the paper's rules do not gain from
+it (centroid 1.068 -> 1.087, midpoint 1.189 -> 1.247), so they keep the paper's order.
+The non-ordered and all-triangles variants keep their own order.
+
+Measured and not kept: OFF_FACTOR 1.0 (coast8 at 30 degrees 1.126 -> 1.282) and 0.85
+(1.130, square400 0.984 -> 1.36); pulling an encroaching off-centre back towards p-q
+before splitting the segment (1.148); the off-centre only for triangles whose
+circumcentre is farther, the LEPP centroid otherwise (30 degrees 1.07-1.10 on the
+coastlines, 20 degrees 1.17-1.28).
+
 theta is the corner threshold of tri/criteria.py (e under the angle criterion); it reaches
 the kernel in the point-rule code (``lepp.choose_point``: rule = 2 + theta).  The walk is
 bounded (``MAX_WALK`` steps); a walk that does not end returns mode -1 and
