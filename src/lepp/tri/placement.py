@@ -28,13 +28,17 @@ empty areas).  Then, as in Ruppert's algorithm:
   lies on).
 
 Order.  Under the ordered variant the off-centre rule serves the bad triangles smallest
-first (``size_key``: the squared shortest edge; refine.enqueue, variant code 3), not
-worst first: the grading then grows outward from the small features (short boundary
-segments), and every coarser triangle sees the finer mesh it must grade into.  Measured
-with benchmarks/bench_vertices.py on synthetic_coastline(8) at 30 degrees: 1.126 x
-Triangle's vertices worst first, 0.977 smallest first; the paper's rules do not gain from
-it (centroid 1.068 -> 1.087, midpoint 1.189 -> 1.247), so they keep the paper's order.
-The non-ordered and all-triangles variants keep their own order.
+first (``size_key``: octaves of the shortest edge, worst first within an octave;
+refine.enqueue, variant code 3), not worst first: the grading then grows outward from
+the small features (short boundary segments), and every coarser triangle sees the finer
+mesh it must grade into.  Measured with benchmarks/bench_vertices.py on
+synthetic_coastline(8) at 30 degrees: 1.126 x Triangle's vertices worst first, 0.977
+strictly smallest first, 0.985 by octaves.  Strictly smallest first doubled the count on
+a ring of 4,000 equal short edges at 30 degrees (2.09 x Triangle's: a front of equal
+small triangles marched inward instead of grading); by octaves it is 0.997.  The
+paper's rules do not gain from a size order (strictly smallest first on coast8 at 30
+degrees: centroid 1.068 -> 1.087, midpoint 1.189 -> 1.247), so they keep the paper's
+order.  The non-ordered and all-triangles variants keep their own order.
 
 Measured and not kept: OFF_FACTOR 1.0 (coast8 at 30 degrees 1.126 -> 1.282) and 0.85
 (1.130, square400 0.984 -> 1.36); pulling an encroaching off-centre back towards p-q
@@ -52,22 +56,30 @@ import math
 from .._jit import njit
 from ..predicates import incircle, orient2d
 from .mesh import nxt, prv
+from .criteria import tri_quality
 
 OFF_FACTOR = 0.95   # the off-centre a little nearer than the exact bound (safety margin)
 MAX_WALK = 100000
+BUCKET = 1.0  # size_key: buckets of a factor 2 in squared shortest edge (sqrt 2 in length)
 
 
 @njit(refcount=False)
 def size_key(P, V, t):
-    """Queue key of a shape-bad triangle under the off-centre rule: its shortest edge's
-    squared length, smallest first (the ordered variant's heap; refine.enqueue)."""
+    """Queue key of a shape-bad triangle under the off-centre rule (the ordered variant's
+    heap, smallest key first; refine.enqueue): the octave of its shortest edge's squared
+    length (floor(BUCKET log2 l^2)), then, within one octave, the worst first (+ 3.9 sin^2
+    of the smallest angle, below 1/4 for a triangle bad by an angle bound up to 30
+    degrees, so the sum stays inside the octave)."""
     e = 3 * t
     lmin = math.inf
     for k in range(3):
         a = V[e + k]
         b = V[e + (k + 1) % 3]
         lmin = min(lmin, (P[b, 0] - P[a, 0]) ** 2 + (P[b, 1] - P[a, 1]) ** 2)
-    return lmin
+    if not (lmin > 0.0 and lmin < math.inf):
+        return -1e300
+    s2 = tri_quality(P, V, t)[0]
+    return math.floor(BUCKET * math.log2(lmin)) + 3.9 * s2
 
 
 @njit(refcount=False)
