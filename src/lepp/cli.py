@@ -200,7 +200,7 @@ def main(argv=None):
     m.add_argument("--variant", default=None,
                    choices=["ordered", "non-ordered", "all-triangles"],
                    help="default: ordered")
-    m.add_argument("--point", default=None, choices=["midpoint", "centroid"],
+    m.add_argument("--point", default=None, choices=["midpoint", "centroid", "offcenter"],
                    help="default: midpoint")
     m.add_argument("--plot", help="also write a picture (.svg or .png)")
     m.add_argument("--progress", dest="progress", action="store_true", default=None,

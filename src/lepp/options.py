@@ -11,7 +11,7 @@ import numpy as np
 from .errors import InputError
 
 VARIANTS = ("ordered", "non-ordered", "all-triangles")
-POINTS = ("midpoint", "centroid")
+POINTS = ("midpoint", "centroid", "offcenter")
 CRITERIA = ("angle", "aspect")
 PAPER_ANGLE = 30.0         # the paper's range of min_angle: expected to finish
 MAX_ANGLE = 34.0           # above this the algorithms are not expected to terminate

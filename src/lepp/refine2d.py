@@ -21,7 +21,7 @@ from ._codes import OK, FULL, BUDGET, PAUSE, LAWSON_STAR
 from .tri.criteria import EXEMPT_CAUSES, SHELL_ANGLE
 
 _VARIANTS = {"ordered": 0, "non-ordered": 1, "all-triangles": 2}
-_POINTS = {"midpoint": 0, "centroid": 1}
+_POINTS = {"midpoint": 0, "centroid": 1, "offcenter": 2}  # lepp.choose_point rule codes
 _CRITERIA = ("angle", "aspect")
 PER_TARGET = 200           # insertions spent on one target before it is given up
 SAFETY_VERTICES = 50_000_000
@@ -137,7 +137,10 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
     s2b, aspb, ex_rad, e_deg = shape_bounds(min_angle, criterion, max_aspect)
     B = Bounds(float(s2b), float(aspb), float(ex_rad))
     var = _VARIANTS[variant]
-    centroid = _POINTS[point] == 1
+    if var == 0 and _POINTS[point] == 2:
+        var = 3  # ordered + off-centre: the queue by placement.size_key (tri/placement.py)
+    # the point rule code of lepp.choose_point: 0 midpoint, 1 centroid, 2 + theta off-centre
+    centroid = float(_POINTS[point]) + (ex_rad if _POINTS[point] == 2 else 0.0)
     tracing = bool(trace)
     st.start_refinement(tracing)
     _region_areas(st, max_area)
@@ -166,14 +169,14 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
     chunk = 20000 if (callback is None and bar is None) else 5000
     try:
         while True:
-            if var in (0, 1):
+            if var in (0, 1, 3):
                 reason = _run_queue(st, var, centroid, B, e_deg, max_v, max_t, chunk,
                                     report_progress)
-                if reason is not None and reason.startswith("stalled") and not centroid:
+                if reason is not None and reason.startswith("stalled") and centroid != 1.0:
                     # safeguard: the midpoint rule fell into a self-similar cascade (a
                     # known behaviour near 30 degrees); finish with the centroid rule
-                    fallback = f"{variant}+centroid after the midpoint rule stalled"
-                    reason = _run_queue(st, var, True, B, e_deg, max_v, max_t, chunk,
+                    fallback = f"{variant}+centroid after the {point} rule stalled"
+                    reason = _run_queue(st, var, 1.0, B, e_deg, max_v, max_t, chunk,
                                         report_progress)
             else:
                 reason = _run_rounds(st, centroid, B, e_deg, max_v, max_t, rows_all,
@@ -184,7 +187,7 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
                     fallback = "ordered+centroid after all-triangles rounds stalled"
                     if tracing:
                         st.CT[K.TR_ROWS] = 0
-                    reason = _run_queue(st, 0, True, B, e_deg, max_v, max_t, chunk,
+                    reason = _run_queue(st, 0, 1.0, B, e_deg, max_v, max_t, chunk,
                                         report_progress)
                     if tracing:
                         rows_all.extend(map(tuple, st.TR[: int(st.CT[K.TR_ROWS])]))
@@ -301,7 +304,7 @@ def _fill_queue(st, ordered, B):
 
 
 def _run_queue(st, var, centroid, B, e_deg, max_v, max_t, chunk, report_progress):
-    ordered = var == 0
+    ordered = 1 if var == 0 else (2 if var == 3 else 0)  # refine.enqueue's queue order
     n_tri = int(st.CT[K.N_TRI])
     _fill_queue(st, ordered, B)
     if st.tracing:

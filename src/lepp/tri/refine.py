@@ -26,6 +26,7 @@ from .mesh import nxt, prv, find_edge, star_of
 from .topology import split_edge, split_triangle
 from .delaunay import legalize_around, legalize_star, lawson
 from .lepp import choose_point
+from .placement import size_key
 from .criteria import tri_quality, wedge_angle, badness, EXEMPT_NONE
 
 # CT slots
@@ -142,6 +143,8 @@ def enqueue(M, K, Q, CT, ordered, t, B):
         AS[slot] = signature(V, t)
         CT[A_SIZE] = size + 1
         return
+    if ordered == 2:
+        key = size_key(M, t)  # the off-centre rule's order (tri/placement.py)
     head = CT[Q_HEAD]
     size = CT[Q_SIZE]
     cap = HK.shape[0]
@@ -382,7 +385,9 @@ def refine_kernel(M, K, Q, T, CT, B, variant, centroid, max_v, max_t, per_target
     HK, HT, HS, AT, AS = Q
     TR = T.TR
     hist = T.hist
-    ordered = variant == 0
+    # queue order: 1 worst first (ordered), 0 FIFO (non-ordered), 2 by placement.size_key
+    # (variant 3: ordered with the off-centre rule)
+    ordered = 1 if variant == 0 else (2 if variant == 3 else 0)
     while True:
         if CT[CUR_T] == NONE:
             if CT[Q_SIZE] == 0 and CT[A_SIZE] == 0:
@@ -415,6 +420,8 @@ def refine_kernel(M, K, Q, T, CT, B, variant, centroid, max_v, max_t, per_target
             bad, key2, ex = badness(M, K, t, B)
             if not bad:
                 continue
+            if ordered == 2 and key2 < 2.0:
+                key2 = size_key(M, t)
             CT[CUR_T] = t
             CT[CUR_SIG] = sig
             CT[CUR_TRIES] = 0
