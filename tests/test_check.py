@@ -438,10 +438,7 @@ def test_local_check_matches_brute_force(seed):
     inner[B[:, 0]] = False                                 # keep the hull convex
     P = P.copy()
     P[inner] += rng.normal(scale=[0.0, 1e-9, 0.05][seed % 3] * (1 + seed % 2), size=(inner.sum(), 2))
-    try:
-        C.check_orientation(P, T)
-    except MeshCheckError:
-        pytest.skip("perturbation folded a triangle")
+    C.check_orientation(P, T)   # the fixed seeds fold no triangle (a fold would fail here)
     bf = C.brute_force_delaunay_ok(P, T)
     if bf:
         raises("delaunay", check_mesh, P, T, area=area, area_rtol=1e-6)

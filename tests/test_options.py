@@ -150,7 +150,7 @@ def test_missing_meshio_and_h5py(monkeypatch, tmp_path):
     with pytest.raises(ImportError, match=r"reading \.vtu needs meshio"):
         lepp.read(tmp_path / "x.vtu")
     monkeypatch.undo()
-    pytest.importorskip("meshio")
+    import meshio  # noqa: F401  (the test extra installs it)
     monkeypatch.setitem(sys.modules, "h5py", None)
     with pytest.raises(ImportError, match=r"writing \.xdmf needs h5py.*lepp\[xdmf\]"):
         m.write(tmp_path / "m.xdmf")

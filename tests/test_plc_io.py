@@ -40,7 +40,7 @@ def test_round_trip(tmp_path, surf, ext, kw):
 
 
 def test_vtu_through_meshio(tmp_path, surf):
-    pytest.importorskip("meshio")
+    import meshio  # noqa: F401  (the test extra installs it)
     path = tmp_path / "s.vtu"
     surf.write(path)
     d = lepp.read(path)

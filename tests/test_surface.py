@@ -105,11 +105,11 @@ def test_single_triangle_facets_are_kept(min_angle):
 def test_plot_and_meshio(tmp_path):
     V, F, A = shapes3d.box()
     s = lepp.triangulate_surface(V, F, min_angle=25, max_area=0.2)
-    mpl = pytest.importorskip("matplotlib")
+    import matplotlib as mpl
     mpl.use("Agg")
     ax = s.plot()
     assert len(ax.collections) == 1
-    meshio = pytest.importorskip("meshio")
+    import meshio
     m = s.to_meshio()
     assert isinstance(m, meshio.Mesh) and np.array_equal(m.cells[0].data, s.triangles)
 

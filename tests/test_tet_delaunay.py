@@ -190,7 +190,7 @@ def test_same_input_same_mesh_bit_for_bit():
 def test_matches_scipy_on_generic_points():
     """Points in general position have one Delaunay tetrahedralization: the same tets
     as Qhull's (as vertex sets)."""
-    spatial = pytest.importorskip("scipy.spatial")
+    from scipy import spatial
     X = np.random.default_rng(12).random((2000, 3))
     m = lepp.tetrahedralize(X)
     q = spatial.Delaunay(X)

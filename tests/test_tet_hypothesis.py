@@ -8,8 +8,7 @@ raise InputError, and nothing else may fail.
 import numpy as np
 import pytest
 
-hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import given, strategies as st  # noqa: E402
+from hypothesis import given, strategies as st
 
 import lepp  # noqa: E402
 from lepp.tet.check import check_tetmesh, orient3d_sign  # noqa: E402

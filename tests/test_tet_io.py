@@ -12,7 +12,7 @@ def mesh():
 
 
 def test_to_meshio_and_vtu_round_trip(mesh, tmp_path):
-    meshio = pytest.importorskip("meshio")
+    import meshio
     m = mesh.to_meshio()
     assert m.cells[0].type == "tetra"
     path = tmp_path / "m.vtu"
