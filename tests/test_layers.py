@@ -39,16 +39,16 @@ ALLOWED = {
     "tet": {"_jit", "_codes", "predicates"},            # the 3D kernels, the same rule
     "tet.check": set(),
     "tetmesh": set(),
-    "mesh3d": {"_jit", "_codes", "errors", "predicates", "tet", "tetmesh"},
+    "mesh3d": {"_jit", "_codes", "errors", "options", "predicates", "tet", "tetmesh"},
     "quality": set(),
-    "trimesh": {"errors", "quality", "predicates", "quadratic"},  # from_arrays: exact orientation
+    "trimesh": {"errors", "options", "quality", "predicates", "quadratic"},  # from_arrays: exact orientation
     "quadratic": set(),                                 # numpy only: 6-node triangles
     "_driver": {"_codes", "tri"},                       # the one driver state (Engine)
     "mesh2d": CORE_DRIVERS,                             # the drivers call each other
     "refine2d": CORE_DRIVERS,
     "root": {"errors", "quality", "trimesh", "mesh2d", "refine2d", "io", "quadratic", "tetmesh",
              "mesh3d", "plc", "surface"},
-    "plc": {"_jit", "errors", "predicates", "mesh2d"},   # PLC input: validation, facets
+    "plc": {"_jit", "errors", "options", "predicates", "mesh2d"},   # PLC input: validation, facets
     "surface": {"errors", "quality", "plc", "mesh2d"},  # triangulate_surface
     "plot": {"errors", "quality", "trimesh", "_optional"},
     "io": {"errors", "quality", "trimesh", "mesh2d", "plot", "_optional"},

@@ -10,7 +10,7 @@ import numpy as np
 from ._codes import (OK, CROSSING, FULL, SUPER, HULL, NONE, IN_TRIANGLE, ON_EDGE,
                      ON_VERTEX, OUTSIDE)
 from .errors import InputError
-from .options import (_as_points, _as_segments, _parse_holes, _few, resolve_options,
+from .options import (_as_points, _as_segments, _parse_holes, few, resolve_options,
                       input_scale, check_seeds, below_precision, PREDICATE_BITS)
 from .trimesh import TriMesh
 from ._driver import Engine, initial_capacity, internal_error
@@ -224,7 +224,7 @@ def _split_crossings(xy, seg, seg_id, eng, rounds=8):
     ci = segment_crossings(xy, seg)[0]
     if len(ci):
         raise InputError("segments cross and could not be split exactly after "
-                         f"{rounds} rounds (segments {_few(np.unique(seg_id[ci]))})")
+                         f"{rounds} rounds (segments {few(np.unique(seg_id[ci]))})")
     return xy, seg, seg_id, added
 
 
@@ -749,7 +749,7 @@ def _in_input_units(mesh, xy, s):
                 if s > 1022 - PREDICATE_BITS else np.zeros(0, np.int64))
         if lost.size:
             raise InputError(
-                f"the mesh has {lost.size} vertices (e.g. {_few(lost)}) whose coordinates "
+                f"the mesh has {lost.size} vertices (e.g. {few(lost)}) whose coordinates "
                 "cannot be represented at the scale of the input: they fall into the "
                 "subnormal range (below 2.2e-308) and would lose bits; scale the input up "
                 "by a power of two", lost)

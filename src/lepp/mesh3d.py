@@ -7,6 +7,7 @@ import numpy as np
 
 from ._codes import OK, FULL, NEED_WORK, DEGENERATE
 from .errors import InputError
+from .options import few, point_array
 from .tetmesh import TetMesh
 from .tet.mesh import (FIRST, OUT, CT_SIZE, CT_SLOTS, CT_POS, CT_INSERTED, CT_DUPLICATES,
                        CT_WALK, CT_CAVITY, CT_SCANS, CT_NEED, CT_NEED_HASH, new_state, new_work, grow)
@@ -20,21 +21,8 @@ MAX_COORD = 1e60
 MIN_EXTENT = 1e-45
 
 
-def _few(idx, k=5):
-    idx = [int(i) for i in idx]
-    return ", ".join(map(str, idx[:k])) + (f", ... ({len(idx)} in all)" if len(idx) > k else "")
-
-
 def _as_points(points):
-    try:
-        X = np.array(points, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"points must be an (n, 3) array of numbers: {exc}") from None
-    if X.ndim != 2 or X.shape[1] != 3:
-        raise InputError(f"points must have shape (n, 3), got {X.shape}")
-    bad = np.flatnonzero(~np.isfinite(X).all(axis=1))
-    if bad.size:
-        raise InputError(f"points {_few(bad)} are not finite (NaN or inf)", bad)
+    X = point_array(points, 3, "points")
     if len(X) < 4:
         raise InputError(f"need at least 4 points that are not coplanar, got {len(X)} points")
     big = np.abs(X).max()

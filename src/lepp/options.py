@@ -25,16 +25,23 @@ REFINEMENT_ONLY = ("variant", "point", "criterion", "max_vertices", "max_triangl
 
 
 # --------------------------------------------------------------------------- validation
-def _as_points(vertices):
+def point_array(values, dim, name="vertices"):
+    """`values` as a float64 (n, dim) array of finite numbers, or InputError naming what
+    is wrong (the shared first check of 2D and 3D input)."""
     try:
-        xy = np.array(vertices, dtype=np.float64)
+        xy = np.array(values, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise InputError(f"vertices must be an (n, 2) array of numbers: {exc}") from None
-    if xy.ndim != 2 or xy.shape[1] != 2:
-        raise InputError(f"vertices must have shape (n, 2), got {xy.shape}")
+        raise InputError(f"{name} must be an (n, {dim}) array of numbers: {exc}") from None
+    if xy.ndim != 2 or xy.shape[1] != dim:
+        raise InputError(f"{name} must have shape (n, {dim}), got {xy.shape}")
     bad = np.flatnonzero(~np.isfinite(xy).all(axis=1))
     if bad.size:
-        raise InputError(f"vertices {_few(bad)} are not finite (NaN or inf)", bad)
+        raise InputError(f"{name} {few(bad)} are not finite (NaN or inf)", bad.tolist())
+    return xy
+
+
+def _as_points(vertices):
+    xy = point_array(vertices, 2)
     if len(xy) < 3:
         raise InputError(f"need at least 3 distinct vertices, got {len(xy)} vertices")
     return xy
@@ -58,7 +65,7 @@ def _as_segments(segments, n):
     seg = raw.astype(np.int64)
     bad = np.flatnonzero(((seg < 0) | (seg >= n)).any(axis=1))
     if bad.size:
-        raise InputError(f"segments {_few(bad)} refer to vertices outside 0..{n - 1}", bad)
+        raise InputError(f"segments {few(bad)} refer to vertices outside 0..{n - 1}", bad)
     return seg
 
 
@@ -74,7 +81,7 @@ def _parse_holes(holes):
             raise InputError(f"holes must be (h, 2) seed points, got shape {arr.shape}")
         bad = np.flatnonzero(~np.isfinite(arr).all(axis=1))
         if bad.size:
-            raise InputError(f"holes {_few(bad)} are not finite", bad)
+            raise InputError(f"holes {few(bad)} are not finite", bad)
         return arr, []
     seeds, rings = [], []
     for i, h in enumerate(holes):
@@ -96,7 +103,8 @@ def _parse_holes(holes):
     return (np.array(seeds).reshape(-1, 2), rings)
 
 
-def _few(idx, k=8):
+def few(idx, k=8):
+    """The first k of the indices idx, as text ("3, 5, 9, ...")."""
     idx = list(np.asarray(idx).ravel()[:k + 1])
     s = ", ".join(str(int(i)) for i in idx[:k])
     return s + (", ..." if len(idx) > k else "")
@@ -270,13 +278,13 @@ def input_scale(xy, rings=()):
         rows = np.flatnonzero(bad)
         i = int(rows[0])
         raise InputError(
-            f"vertices {_few(rows)} lie too close to other vertices or to the coordinate "
+            f"vertices {few(rows)} lie too close to other vertices or to the coordinate "
             f"axes for the extent ({extent:.3g}) of the input: e.g. vertex {i} at "
             f"({xy[i, 0]:.17g}, {xy[i, 1]:.17g}).  " + range_text(), rows)
     for j, r in enumerate(rings):
         bad = _fine(np.asarray(r, np.float64), s, RANGE_BITS)
         if bad.any():
-            raise InputError(f"hole ring {j} has points {_few(np.flatnonzero(bad))} too "
+            raise InputError(f"hole ring {j} has points {few(np.flatnonzero(bad))} too "
                              f"close to other vertices or to the coordinate axes for the "
                              f"extent ({extent:.3g}) of the input.  " + range_text(), [j])
     if xr == 0.0 or yr == 0.0:  # on one horizontal or vertical line

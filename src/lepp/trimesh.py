@@ -3,6 +3,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .options import few
+
 
 @dataclass
 class TriMesh:
@@ -83,21 +85,21 @@ class TriMesh:
         pts = np.ascontiguousarray(pts[:, :2])
         bad = np.flatnonzero(~np.isfinite(pts).all(axis=1))
         if bad.size:
-            raise InputError(f"points {_few(bad)} are not finite (NaN or inf)", bad)
+            raise InputError(f"points {few(bad)} are not finite (NaN or inf)", bad)
         n = len(pts)
         tri = _indices("triangles", triangles, 3, n)
         rep = np.flatnonzero((tri[:, 0] == tri[:, 1]) | (tri[:, 1] == tri[:, 2]) |
                              (tri[:, 2] == tri[:, 0]))
         if rep.size:
-            raise InputError(f"triangles {_few(rep)} repeat a vertex", rep)
+            raise InputError(f"triangles {few(rep)} repeat a vertex", rep)
         sign = _orientation(pts, tri)
         flat = np.flatnonzero(sign == 0)
         if flat.size:
-            raise InputError(f"triangles {_few(flat)} are degenerate (zero area: their "
+            raise InputError(f"triangles {few(flat)} are degenerate (zero area: their "
                              "corners are collinear)", flat)
         cw = np.flatnonzero(sign < 0)
         if cw.size and orient == "check":
-            raise InputError(f"triangles {_few(cw)} are clockwise (triangles must be "
+            raise InputError(f"triangles {few(cw)} are clockwise (triangles must be "
                              "counter-clockwise; orient='fix' turns them)", cw)
         if cw.size:
             tri[cw] = tri[cw][:, [0, 2, 1]]
@@ -109,7 +111,7 @@ class TriMesh:
                 raise InputError(f"neighbors must have shape {nb.shape}, got {given.shape}")
             wrong = np.flatnonzero((given != nb).any(axis=1))
             if wrong.size:
-                raise InputError(f"neighbors of triangles {_few(wrong)} do not match the "
+                raise InputError(f"neighbors of triangles {few(wrong)} do not match the "
                                  "triangles (neighbors[t, k] is the triangle opposite corner "
                                  "k of t, -1 on the boundary); leave neighbors out to have "
                                  "them computed", wrong)
@@ -117,7 +119,7 @@ class TriMesh:
                else _indices("segments", segments, 2, n))
         zero = np.flatnonzero(seg[:, 0] == seg[:, 1]) if len(seg) else np.zeros(0, int)
         if zero.size:
-            raise InputError(f"segments {_few(zero)} have zero length (both ends the same "
+            raise InputError(f"segments {few(zero)} have zero length (both ends the same "
                              "vertex)", zero)
         if segment_markers is None:
             mk = np.ones(len(seg), np.int32)
@@ -187,11 +189,6 @@ def triangle_neighbors(triangles):
     return np.where(found, order[pos] // 3, -1).reshape(-1, 3).astype(np.int32)
 
 
-def _few(idx, k=8):
-    idx = [int(i) for i in np.asarray(idx).ravel()[:k + 1]]
-    return ", ".join(map(str, idx[:k])) + (", ..." if len(idx) > k else "")
-
-
 def _numbers(name, a):
     """a as float64, or InputError if it is not an array of real numbers."""
     from .errors import InputError
@@ -216,11 +213,11 @@ def _indices(name, a, width, n, allow_minus_one=False):
         raise InputError(f"{name} must have shape (k, {width}), got {arr.shape}")
     bad = np.flatnonzero(~(np.isfinite(arr) & (arr == np.round(arr))).all(axis=1))
     if bad.size:
-        raise InputError(f"{name} {_few(bad)} are not integers", bad)
+        raise InputError(f"{name} {few(bad)} are not integers", bad)
     lo = -1 if allow_minus_one else 0
     bad = np.flatnonzero(((arr < lo) | (arr >= n)).any(axis=1))
     if bad.size:
-        raise InputError(f"{name} {_few(bad)} refer to indices outside {lo}..{n - 1}", bad)
+        raise InputError(f"{name} {few(bad)} refer to indices outside {lo}..{n - 1}", bad)
     return arr.astype(np.int32)
 
 

@@ -23,14 +23,9 @@ is axis-aligned, else w = w0 - (n_u (u - u0) + n_v (v - v0)) / n_w with |n_w| >=
 import numpy as np
 
 from ..errors import InputError
+from ..options import few  # noqa: F401  (re-exported for plc/)
 from .._jit import njit
 from ..predicates import orient2d
-
-
-def few(idx, k=8):
-    idx = list(np.asarray(idx).ravel()[:k + 1])
-    s = ", ".join(str(int(i)) for i in idx[:k])
-    return s + (", ..." if len(idx) > k else "")
 
 
 def _int_ring(r, f, p, n):

@@ -43,6 +43,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..errors import InputError
+from ..options import point_array
 from .._jit import njit
 from ..predicates import orient2d
 from .facets import few, parse_facets, newell, newell_many, collinear, frame, lift
@@ -114,15 +115,7 @@ class PLC(NamedTuple):
 
 # --------------------------------------------------------------------------- helpers
 def _as_points(vertices):
-    try:
-        P = np.array(vertices, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"vertices must be an (n, 3) array of numbers: {exc}") from None
-    if P.ndim != 2 or P.shape[1] != 3:
-        raise InputError(f"vertices must have shape (n, 3), got {P.shape}")
-    bad = np.flatnonzero(~np.isfinite(P).all(axis=1))
-    if bad.size:
-        raise InputError(f"vertices {few(bad)} are not finite (NaN or inf)", bad.tolist())
+    P = point_array(vertices, 3)
     if len(P) < 4:
         raise InputError(f"a polyhedron needs at least 4 vertices, got {len(P)}")
     big = np.abs(P).max()
