@@ -11,9 +11,9 @@ from .._jit import njit
 from .._codes import NONE, OK, FULL, FAILED, ON_VERTEX, WALK_FAILED
 from ..predicates import orient2d
 from ..predicates.crossing import crossing_order, crossing_interval, crossing_scratch
-from .mesh import nxt, prv
+from .mesh import nxt
 from .delaunay import locate, locate_scan
-from .recover import wedge_toward
+from .recover import wedge_toward, cross_step
 
 
 @njit
@@ -268,18 +268,12 @@ def _walk_on_segment(M, a, b, out, m):
                 guard += 1
                 if guard > V.shape[0]:
                     return FAILED, m0
-                g = TW[cur]
-                if g < 0:
-                    return FAILED, m0
-                z = V[prv(g)]
-                if z == b:
-                    nxt_a = b
-                    break
-                o = orient2d(ax, ay, bx, by, P[z, 0], P[z, 1])
-                if o == 0.0:
+                z, cur = cross_step(P, V, TW, cur, ax, ay, bx, by, b)
+                if z != NONE:
                     nxt_a = z
                     break
-                cur = nxt(g) if o > 0.0 else prv(g)
+                if cur == NONE:
+                    return FAILED, m0
         if nxt_a != b:
             if m >= out.shape[0]:
                 return FULL, m0

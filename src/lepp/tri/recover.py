@@ -117,6 +117,27 @@ def insert_segments(M, ends, marks, offset, qbuf, lbuf, ST):
     return OK, 0
 
 
+@njit(refcount=False, inline="always")
+def cross_step(P, V, TW, cur, ax, ay, bx, by, b):
+    """One step of the walk along a -> b (the one walk across the triangles a segment
+    crosses, shared by segment recovery and the on-segment vertex search): half-edge
+    cur is crossed by the segment; look at the vertex z opposite it in the next triangle.
+
+    Returns (z, nxt): z the vertex where the walk stops (b, or a vertex exactly on the
+    line a-b), nxt its half-edge g = TW[cur]; or z = NONE and nxt the next crossed
+    half-edge; or (NONE, NONE) when cur is a boundary edge (an inconsistent walk)."""
+    g = TW[cur]
+    if g < 0:
+        return NONE, NONE
+    z = V[prv(g)]
+    if z == b:
+        return z, g
+    o = orient2d(ax, ay, bx, by, P[z, 0], P[z, 1])
+    if o == 0.0:
+        return z, g
+    return NONE, (nxt(g) if o > 0.0 else prv(g))
+
+
 @njit(refcount=False)
 def insert_segment(M, a, b, mark, qbuf, lbuf):
     """Make a -> b a chain of constrained mesh edges carrying `mark`.
@@ -156,18 +177,12 @@ def insert_segment(M, a, b, mark, qbuf, lbuf):
             qbuf[2 * slot] = V[cur]
             qbuf[2 * slot + 1] = V[nxt(cur)]
             count += 1
-            g = TW[cur]
-            if g < 0:
-                return FAILED, -1, a, 0
-            z = V[prv(g)]
-            if z == b:
-                endpoint = b
-                break
-            o = orient2d(ax, ay, bx, by, P[z, 0], P[z, 1])
-            if o == 0.0:
+            z, cur = cross_step(P, V, TW, cur, ax, ay, bx, by, b)
+            if z != NONE:
                 endpoint = z
                 break
-            cur = nxt(g) if o > 0.0 else prv(g)
+            if cur == NONE:
+                return FAILED, -1, a, 0
         # Sloan: flip crossing edges whose quadrilateral is strictly convex
         nl = 0
         guard = 0
