@@ -121,7 +121,10 @@ def tetrahedralize(points=None, facets=None, *, holes=None, regions=None, facet_
               Otherwise the PLC's facets (DESIGN.md 2b: rings of vertex indices, dicts
               {"polygons": [...], "holes": [...]}, or an (m, 3) triangle array), with
               ``holes`` (volume hole seeds), ``regions`` (x, y, z, attribute[,
-              max_volume]) and ``facet_markers``; validated by lepp.plc.validate.
+              max_volume]) and ``facet_markers``; validated by lepp.plc.validate.  A
+              region's max_volume (NaN: none) bounds its tetrahedra (the smaller of it
+              and max_volume where both are given) and, like a criterion, asks for the
+              quality improvement (as a regional area bound does in 2D).
     min_quality, min_dihedral, max_radius_edge, max_volume, size, max_vertices,
     variant, optimize, trace: quality improvement of the result by the 3D
               LEPP-Delaunay algorithm and sliver removal (lepp.refine3d.improve_tets,
@@ -237,14 +240,20 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
     keep = label != -1
     t4 = time.perf_counter()
     improved = None
-    if _wants_improvement(quality):
+    # regional volume bounds (TetGen's region list with volume constraints)
+    reg_vol = None
+    if len(plc.regions):
+        rv = plc.regions[:, 4]
+        if np.any(np.isfinite(rv) & (rv > 0)):
+            reg_vol = np.where(label >= 0, rv[np.maximum(label, 0)], np.nan)
+    if _wants_improvement(quality) or reg_vol is not None:
         if surface == "keep":
             raise NotImplementedError("quality improvement with surface='keep' is not "
                                       "built yet: the improvement splits facets")
         if con.reason is not None:
             raise InputError(f"boundary recovery is incomplete ({con.reason}); the "
                              "quality improvement needs a conforming mesh")
-        improved = _improve_plc(plc, P, tets, keep, face_facet, quality)
+        improved = _improve_plc(plc, P, tets, keep, face_facet, quality, reg_vol)
         # the improved mesh, in PLC numbering; carved already (inside tetrahedra only)
         P, tets, nbr = improved.points, improved.tets.astype(np.int64), improved.neighbors
         sub = {}
@@ -335,10 +344,11 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
                    report=report, trace=trace_out)
 
 
-def _improve_plc(plc, P, tets, inside, face_facet, quality):
+def _improve_plc(plc, P, tets, inside, face_facet, quality, reg_vol=None):
     """The 3D LEPP-Delaunay improvement (lepp.refine3d) of a conforming Delaunay
     tetrahedralization: the whole tetrahedralization, its inside mark and the facet
-    faces (each once) with their facet ids."""
+    faces (each once) with their facet ids; reg_vol (t,) the volume bound of each
+    tetrahedron's region (NaN: none) or None."""
     from .refine3d import improve_tets
     from .tet.recover import face_keys
     # the facet faces the domain sees: on the boundary of the inside tetrahedra or
@@ -352,4 +362,5 @@ def _improve_plc(plc, P, tets, inside, face_facet, quality):
     first = np.ones(len(key), bool)
     first[1:] = key[1:] != key[:-1]
     return improve_tets(P, tets, inside, tk[first], face_facet[rows[first], ks[first]],
-                        np.asarray(plc.facet_markers, np.int32), **quality)
+                        np.asarray(plc.facet_markers, np.int32), tet_max_volume=reg_vol,
+                        **quality)

@@ -92,6 +92,9 @@ class Engine3:
         self.CT = np.zeros(CT_SIZE, np.int64)
         self.CT[CT_SLOTS] = m
         self.B = K.new_boundary(cap, 256)
+        # IN: 0 outside, else 1 + the tetrahedron's volume class (improve_tets); a new
+        # tetrahedron copies IN from the cavity tetrahedron it replaces, so the class
+        # follows the region (cavities cross no subface but those they split)
         self.B.IN[: len(tets)] = np.asarray(inside, np.uint8)
         # subfaces: both sides
         sk = _keys(np.asarray(subfaces, np.int64) + FIRST, nv)
@@ -141,7 +144,7 @@ class Engine3:
         S, B = self.S, self.B
         ns = int(self.CT[CT_SLOTS])
         alive = S.ALIVE[:ns].copy()
-        keep = (alive == 1) & (B.IN[:ns] == 1)
+        keep = (alive == 1) & (B.IN[:ns] != 0)
         vmap = np.arange(len(S.P), dtype=np.int32) - FIRST
         tmp_alive = keep.astype(np.uint8)
         tets, nbr = compact(S.T, S.NB, tmp_alive, ns, vmap)
@@ -193,7 +196,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
                  facet_markers=None, *, min_quality=None, min_dihedral=None,
                  max_radius_edge=None, max_volume=None, size=None, max_vertices=None,
                  variant="ordered", optimize=True, trace=False, subface_point="circumcenter",
-                 max_per_target=64, optimize_options=None):
+                 max_per_target=64, optimize_options=None, tet_max_volume=None):
     """Improve a conforming Delaunay tetrahedralization by 3D LEPP-Delaunay insertion.
 
     points          float64 (n, 3): the vertices (input first; kept first, in order)
@@ -209,7 +212,12 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
 
     Criteria (a tetrahedron is bad if any holds; None: off): min_quality (q = 6 sqrt(2)
     V / L_max^3 below it), min_dihedral (degrees), max_radius_edge, max_volume, size
-    (callable (m, 3) centroids -> (m,) longest-edge bound).  max_vertices: the budget
+    (callable (m, 3) centroids -> (m,) longest-edge bound), tet_max_volume (float (t,):
+    a volume bound per given tetrahedron, NaN or <= 0: none; the regions' bounds of
+    TetGen's region list: a tetrahedron's bound is the smaller of it and max_volume, and
+    a new tetrahedron inherits the bound of the cavity tetrahedron it is built in, i.e.
+    of its region, since cavities cross no subface but those they split; sliver removal
+    then keeps every volume below the smallest of the bounds).  max_vertices: the budget
     (total vertices).  variant "ordered" (worst q first, a heap) or "non-ordered" (a
     queue).  optimize: sliver removal afterwards (tet/optimize.py; the improvement's
     result is then no longer Delaunay).  trace: history of both phases.
@@ -254,12 +262,18 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     if facet_markers is None:
         facet_markers = np.ones(n_facets, np.int32)
     facet_markers = np.asarray(facet_markers, np.int32)
-    eng = Engine3(X, tets, inside, subfaces, subface_facets)
+    labels, vbounds = _volume_classes(inside, tet_max_volume, max_volume, len(tets))
+    eng = Engine3(X, tets, labels, subfaces, subface_facets)
     crit = dict(min_q=float(min_quality or 0.0), min_dih=float(min_dihedral or 0.0),
-                max_rho=float(max_radius_edge or 0.0), max_vol=float(max_volume or 0.0))
+                max_rho=float(max_radius_edge or 0.0), max_vol=float(vbounds[1]))
+    pos = vbounds[vbounds > 0]
+    if len(vbounds) > 2 and len(pos):
+        crit["max_vol"] = float(pos.min())   # for sliver removal; the scan goes by class
     any_crit = any(v > 0 for v in crit.values()) or size is not None
     budget = int(max_vertices) if max_vertices is not None else None
     imp = _Improver(eng, crit, size, variant, budget, subface_point, max_per_target, trace)
+    if len(vbounds) > 2:
+        imp.vbounds = vbounds
     if any_crit:
         imp.run()
     t1 = time.perf_counter()
@@ -297,6 +311,27 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
                    report=report, trace=imp.trace_arrays() if trace else None)
 
 
+def _volume_classes(inside, tet_max_volume, max_volume, t):
+    """(IN labels uint8 (t,), bound per label float64): label 0 outside, 1 + k the
+    tetrahedra of volume class k, bound[1 + k] its volume bound (0: none), bound[0] = 0."""
+    g = float(max_volume) if max_volume is not None and max_volume > 0 else np.inf
+    ins = np.asarray(inside, bool)
+    if tet_max_volume is None:
+        return ins.astype(np.uint8), np.array([0.0, g if np.isfinite(g) else 0.0])
+    b = np.asarray(tet_max_volume, np.float64).reshape(-1)
+    if len(b) != t:
+        raise InputError(f"tet_max_volume has {len(b)} values for {t} tetrahedra")
+    b = np.where(np.isfinite(b) & (b > 0), b, np.inf)
+    b = np.minimum(b, g)
+    vals, cls = np.unique(b[ins], return_inverse=True)
+    if len(vals) > 254:
+        raise InputError(f"{len(vals)} different volume bounds: at most 254")
+    labels = np.zeros(t, np.uint8)
+    labels[ins] = 1 + cls
+    bounds = np.concatenate([[0.0], np.where(np.isfinite(vals), vals, 0.0)])
+    return labels, bounds
+
+
 class _Improver:
     """The queue of bad tetrahedra and the Backward-LE-Delaunay loop."""
 
@@ -321,6 +356,7 @@ class _Improver:
         self.key = np.zeros(1024)
         self.given_up = set()
         self.stats = np.zeros(8, np.int64)   # kernel counters, see report below
+        self.vbounds = None                  # volume bound per IN label (regions)
 
     # ------------------------------------------------------------------ criteria
     def _bad(self, slots):
@@ -330,11 +366,22 @@ class _Improver:
             self.key = np.zeros(2 * n)
         slots = np.ascontiguousarray(slots, np.int32)
         c = self.crit
-        K.badness(eng.S.P, eng.S.T, eng.B.IN, slots, n, c["min_q"], c["min_dih"],
-                  c["max_rho"], c["max_vol"], self.key)
-        key = self.key[:n].copy()
+        if self.vbounds is None:
+            K.badness(eng.S.P, eng.S.T, eng.B.IN, slots, n, c["min_q"], c["min_dih"],
+                      c["max_rho"], c["max_vol"], self.key)
+            key = self.key[:n].copy()
+        else:
+            # one kernel call per volume class (IN label) among the slots
+            key = np.full(n, -1.0)
+            lab = eng.B.IN[slots]
+            for v in np.unique(lab[lab != 0]).tolist():
+                idx = np.flatnonzero(lab == v)
+                sub = np.ascontiguousarray(slots[idx])
+                K.badness(eng.S.P, eng.S.T, eng.B.IN, sub, len(sub), c["min_q"],
+                          c["min_dih"], c["max_rho"], float(self.vbounds[v]), self.key)
+                key[idx] = self.key[:len(sub)]
         if self.size is not None:
-            ins = eng.B.IN[slots] == 1
+            ins = eng.B.IN[slots] != 0
             idx = np.flatnonzero(ins & (key < 0))
             if len(idx):
                 V = eng.S.T.reshape(-1, 4)[slots[idx]]
@@ -367,7 +414,7 @@ class _Improver:
     def count_bad(self):
         eng = self.eng
         ns = int(eng.CT[CT_SLOTS])
-        slots = np.flatnonzero((eng.S.ALIVE[:ns] == 1) & (eng.B.IN[:ns] == 1))
+        slots = np.flatnonzero((eng.S.ALIVE[:ns] == 1) & (eng.B.IN[:ns] != 0))
         return int(np.count_nonzero(self._bad(slots) >= 0))
 
     # ------------------------------------------------------------------ trace
@@ -404,7 +451,7 @@ class _Improver:
     def run(self):
         eng = self.eng
         ns = int(eng.CT[CT_SLOTS])
-        self.push(np.flatnonzero((eng.S.ALIVE[:ns] == 1) & (eng.B.IN[:ns] == 1)))
+        self.push(np.flatnonzero((eng.S.ALIVE[:ns] == 1) & (eng.B.IN[:ns] != 0)))
         self.record("improve")
         OUTT = np.zeros(1 << 16, np.int32)
         STATS = self.stats
