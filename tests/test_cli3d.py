@@ -50,3 +50,25 @@ def test_2d_options_on_3d_input_are_refused(off, capsys):
 def test_3d_options_on_2d_input_are_refused(capsys):
     assert main(["mesh", "square_with_hole", "--min-dihedral", "15"]) == 2
     assert "3D option" in capsys.readouterr().err
+
+
+def test_progress_bar_on_stderr_same_mesh(capsys):
+    import lepp
+    kw = dict(vertices=V, facets=F)
+    a = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=0.01)
+    assert capsys.readouterr().err == ""
+    b = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=0.01, progress=True)
+    err = capsys.readouterr().err
+    for phase in ("delaunay", "recover", "improve"):
+        assert f"lepp 3D {phase}" in err
+    assert err.endswith("\n")
+    assert np.array_equal(a.points, b.points) and np.array_equal(a.tets, b.tets)
+    assert np.array_equal(a.faces, b.faces)
+
+
+def test_mesh_progress_flag(off, capsys):
+    assert main(["mesh", str(off), "--max-volume", "0.01", "--progress"]) == 0
+    cap = capsys.readouterr()
+    assert "lepp 3D improve" in cap.err and "lepp 3D" not in cap.out
+    assert main(["mesh", str(off), "--max-volume", "0.01"]) == 0
+    assert capsys.readouterr().err == ""      # not a terminal: no bar by default

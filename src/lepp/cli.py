@@ -124,10 +124,13 @@ def cmd_mesh3d(args):
     d = {k: v for k, v in d.items() if k in ("vertices", "facets", "holes", "regions",
                                               "facet_markers")}
     t0 = time.perf_counter()
+    progress = args.progress if args.progress is not None else \
+        (not args.quiet and sys.stderr.isatty())
     mesh = lepp.tetrahedralize(
         **d, min_dihedral=args.min_dihedral, min_quality=args.min_quality,
         max_volume=args.max_volume, max_vertices=args.max_vertices,
-        variant=args.variant or "ordered", surface=args.surface, optimize=args.optimize)
+        variant=args.variant or "ordered", surface=args.surface, optimize=args.optimize,
+        progress=bool(progress))
     dt = time.perf_counter() - t0
     if not args.quiet:
         _print_summary3d(mesh, dt)

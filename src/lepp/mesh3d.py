@@ -111,7 +111,7 @@ def tetrahedralize(points=None, facets=None, *, holes=None, regions=None, facet_
                    min_quality=None, min_dihedral=None, max_radius_edge=None,
                    max_volume=None, size=None, max_vertices=None, variant="ordered",
                    optimize=True, trace=False, surface="refine", max_steiner=None,
-                   planar_tol=1e-8, _capacity=None, vertices=None):
+                   planar_tol=1e-8, progress=False, _capacity=None, vertices=None):
     """The Delaunay tetrahedralization of a point set, or a conforming Delaunay
     tetrahedralization of a PLC.
 
@@ -137,6 +137,10 @@ def tetrahedralize(points=None, facets=None, *, holes=None, regions=None, facet_
               not recovered).
     max_steiner  the Steiner point budget (default 20 n + 10000); exceeding it gives
               ``complete=False`` and ``report["reason"]``.
+    progress  a one-line progress bar on stderr (tqdm when installed, else a plain line):
+              the Delaunay tetrahedralization, boundary recovery, then the improvement
+              (vertices, targets queued) and sliver removal (passes).  It does not
+              change the mesh.
     _capacity (tets, cavity, hash_bits): initial array sizes, for the tests.
 
     Returns a :class:`lepp.TetMesh`: ``points`` the input as float64 (duplicates kept,
@@ -161,6 +165,22 @@ def tetrahedralize(points=None, facets=None, *, holes=None, regions=None, facet_
         if points is not None:
             raise InputError("give points or vertices, not both")
         points = vertices
+    if not progress:
+        return _tetrahedralize(points, facets, holes, regions, facet_markers, surface,
+                               max_steiner, planar_tol, _capacity, quality)
+    from .refine3d import Progress3
+    bar = Progress3()
+    quality["progress"] = bar
+    try:
+        return _tetrahedralize(points, facets, holes, regions, facet_markers, surface,
+                               max_steiner, planar_tol, _capacity, quality)
+    finally:
+        bar.close()
+
+
+def _tetrahedralize(points, facets, holes, regions, facet_markers, surface, max_steiner,
+                    planar_tol, _capacity, quality):
+    bar = quality.get("progress") or None
     if facets is not None:
         return _tetrahedralize_plc(points, facets, holes=holes, regions=regions,
                                    facet_markers=facet_markers, surface=surface,
@@ -171,6 +191,8 @@ def tetrahedralize(points=None, facets=None, *, holes=None, regions=None, facet_
     X = _as_points(points)
     n = len(X)
     cap = tuple(_capacity) if _capacity is not None else ()
+    if bar is not None:
+        bar.show("delaunay", n, force=True)
     order = insertion_order(X)
     eng = _Delaunay3(X, order, *cap)
     rest = eng.start(np.arange(FIRST, FIRST + n, dtype=np.int64))
@@ -226,16 +248,23 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
     if max_steiner < 0:
         raise InputError(f"max_steiner must be >= 0, got {max_steiner}")
     cap = tuple(_capacity) if _capacity is not None else ()
+    bar = quality.get("progress") or None
+    if bar is not None:
+        bar.show("delaunay", n, force=True)
     order = insertion_order(X)
     eng = _Delaunay3(X, order, *cap)
     rest = eng.start(np.arange(FIRST, FIRST + n, dtype=np.int64))
     eng.insert(rest)
     t2 = time.perf_counter()
+    if bar is not None:
+        bar.show("recovery", n, force=True)
     from .mesh2d import triangulate
     con = Conformer(plc, eng, max_steiner, triangulate, keep=(surface == "keep"))
     tets, nbr = con.run()
     t3 = time.perf_counter()
     P = con.points()
+    if bar is not None:
+        bar.show("recovered", len(P), force=True)
     label, face_facet = carve(plc, P, tets, nbr, con.subfaces)
     keep = label != -1
     t4 = time.perf_counter()

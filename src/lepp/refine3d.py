@@ -15,6 +15,7 @@ The Python driver owns the capacities and the queue; the kernels (tet/lepp.py,
 tet/improve.py, tet/optimize.py) work in place and return codes.
 """
 import heapq
+import sys
 import time
 
 import numpy as np
@@ -196,7 +197,8 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
                  facet_markers=None, *, min_quality=None, min_dihedral=None,
                  max_radius_edge=None, max_volume=None, size=None, max_vertices=None,
                  variant="ordered", optimize=True, trace=False, subface_point="circumcenter",
-                 max_per_target=64, optimize_options=None, tet_max_volume=None):
+                 max_per_target=64, optimize_options=None, tet_max_volume=None,
+                 progress=False):
     """Improve a conforming Delaunay tetrahedralization by 3D LEPP-Delaunay insertion.
 
     points          float64 (n, 3): the vertices (input first; kept first, in order)
@@ -225,7 +227,9 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     subface_point: "circumcenter" (an encroached subface is split at its circumcentre
     when that lies strictly inside it, else at the midpoint of its longest edge) or
     "midpoint" (always the latter).  max_per_target: insertions per target before it is
-    given up (counted in report["exempt"]).
+    given up (counted in report["exempt"]).  progress: a one-line progress bar on stderr
+    (tqdm when installed): vertices and queued targets while improving, then the sliver
+    removal passes; it does not change the mesh.
 
     Returns a TetMesh of the inside tetrahedra (points: all the points, input first,
     then the added ones; faces: the boundary of the domain and the faces of internal
@@ -272,6 +276,8 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     any_crit = any(v > 0 for v in crit.values()) or size is not None
     budget = int(max_vertices) if max_vertices is not None else None
     imp = _Improver(eng, crit, size, variant, budget, subface_point, max_per_target, trace)
+    own_bar = progress is True
+    imp.bar = Progress3() if own_bar else (progress or None)
     if len(vbounds) > 2:
         imp.vbounds = vbounds
     if any_crit:
@@ -295,6 +301,8 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
             oo["target"] = max(18.0, crit["min_dih"])
         oo.update(optimize_options or {})
         opt_report = O.optimize(eng, imp, **oo)
+    if own_bar:
+        imp.bar.close()
     pts, T, nbr, faces, fmark = eng.result()
     report["time_total"] = time.perf_counter() - t0
     report["after_improvement"] = before
@@ -332,6 +340,57 @@ def _volume_classes(inside, tet_max_volume, max_volume, t):
     return labels, bounds
 
 
+class Progress3:
+    """One progress line on stderr for the 3D engine: tqdm when installed, else a plain
+    line rewritten in place (as the 2D engine's, refine2d._progress_bar).  show(phase,
+    vertices, tets, queued) at most every 0.1 s within a phase (force: now); close() ends
+    the line."""
+
+    def __init__(self, stream=None):
+        self.stream = sys.stderr if stream is None else stream
+        try:
+            from tqdm import tqdm
+        except ImportError:
+            tqdm = None
+        self.tq = None if tqdm is None else tqdm(unit=" vertices", desc="lepp 3D",
+                                                  leave=False, file=self.stream)
+        self.n = 0
+        self.last = -1.0
+        self.phase = None
+        self.shown = False
+
+    def show(self, phase, vertices=None, tets=None, queued=None, force=False):
+        now = time.perf_counter()
+        if not force and phase == self.phase and now - self.last < 0.1:
+            return
+        self.last = now
+        self.phase = phase
+        self.shown = True
+        if self.tq is not None:
+            self.tq.set_description(f"lepp 3D {phase}", refresh=False)
+            if vertices is not None:
+                self.tq.update(vertices - self.n)
+                self.n = vertices
+            post = {k: v for k, v in (("tetrahedra", tets), ("queued", queued))
+                    if v is not None}
+            self.tq.set_postfix(post)
+            return
+        parts = [f"{vertices} vertices"] if vertices is not None else []
+        if tets is not None:
+            parts.append(f"{tets} tetrahedra")
+        if queued is not None:
+            parts.append(f"{queued} queued")
+        self.stream.write(f"\rlepp 3D {phase}: " + ", ".join(parts) + " " * 8)
+        self.stream.flush()
+
+    def close(self):
+        if self.tq is not None:
+            self.tq.close()
+        elif self.shown:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
 class _Improver:
     """The queue of bad tetrahedra and the Backward-LE-Delaunay loop."""
 
@@ -357,6 +416,7 @@ class _Improver:
         self.given_up = set()
         self.stats = np.zeros(8, np.int64)   # kernel counters, see report below
         self.vbounds = None                  # volume bound per IN label (regions)
+        self.bar = None                      # a Progress3, or None
 
     # ------------------------------------------------------------------ criteria
     def _bad(self, slots):
@@ -430,6 +490,9 @@ class _Improver:
                 "dihedral_classes": out[4 + nq:].astype(int).tolist()}
 
     def record(self, phase):
+        if self.bar is not None:
+            self.bar.show(phase, self.eng.nv - FIRST,
+                          queued=len(self.heap) if phase == "improve" else None)
         if self.tracing:
             s = self.scan()
             s["phase"] = phase
@@ -467,6 +530,8 @@ class _Improver:
             if not self.alive(s, verts):
                 continue
             self.targets += 1
+            if self.bar is not None and not self.targets & 255:
+                self.bar.show("improve", eng.nv - FIRST, queued=len(self.heap))
             left = self.max_per_target
             while True:
                 if self.stamp > 2 ** 31 - 2 ** 20:
