@@ -74,9 +74,3 @@ def test_incomplete_improvement_says_why():
         assert tet_summary(m.points, m.tets)["min_dihedral"] >= 15.0
     else:
         assert "quality criteria" in m.report["reason"]
-
-
-def test_keep_with_criteria_is_refused_clearly():
-    kw, vol = Z.cube()
-    with pytest.raises(NotImplementedError, match="surface='keep'"):
-        lepp.tetrahedralize(**kw, surface="keep", min_dihedral=15)

@@ -131,10 +131,13 @@ def tetrahedralize(points=None, facets=None, *, holes=None, regions=None, facet_
               which documents them); all criteria None: the Delaunay tetrahedralization
               (point set) or the conforming Delaunay tetrahedralization (PLC).
     surface   "refine" (default): Steiner points may be placed on the input edges and
-              facets (lepp/tet/recover.py); "keep": no point is added anywhere, and the
-              result is complete only if the Delaunay tetrahedralization of the vertices
-              already conforms (otherwise ``report["missing_facets"]`` names what is
-              not recovered).
+              facets (lepp/tet/recover.py); "keep": no point is added on the surface,
+              and the result is complete only if the Delaunay tetrahedralization of the
+              vertices already conforms (otherwise ``report["missing_facets"]`` names
+              what is not recovered).  With a criterion, "keep" improves the interior
+              only: a target whose point would lie on, split or encroach the surface is
+              given up and counted in ``report["exempt"]["surface_keep"]`` (what the
+              fixed surface forbids); the surface triangles stay those of the input.
     max_steiner  the Steiner point budget (default 20 n + 10000); exceeding it gives
               ``complete=False`` and ``report["reason"]``.
     progress  a one-line progress bar on stderr (tqdm when installed, else a plain line):
@@ -276,13 +279,11 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
         if np.any(np.isfinite(rv) & (rv > 0)):
             reg_vol = np.where(label >= 0, rv[np.maximum(label, 0)], np.nan)
     if _wants_improvement(quality) or reg_vol is not None:
-        if surface == "keep":
-            raise NotImplementedError("quality improvement with surface='keep' is not "
-                                      "built yet: the improvement splits facets")
         if con.reason is not None:
             raise InputError(f"boundary recovery is incomplete ({con.reason}); the "
                              "quality improvement needs a conforming mesh")
-        improved = _improve_plc(plc, P, tets, keep, face_facet, quality, reg_vol)
+        improved = _improve_plc(plc, P, tets, keep, face_facet, quality, reg_vol,
+                                keep_surface=(surface == "keep"))
         # the improved mesh, in PLC numbering; carved already (inside tetrahedra only)
         P, tets, nbr = improved.points, improved.tets.astype(np.int64), improved.neighbors
         sub = {}
@@ -349,6 +350,7 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
         imp = dict(improved.report)
         imp.pop("face_facets", None)
         report["improvement"] = imp
+        report["exempt"] = {"surface_keep": int(imp["exempt"]["surface_keep"])}
         report["steiner"]["interior"] = int(imp.get("interior_points", 0))
         report["steiner"]["facets"] += int(imp.get("facet_points", 0))
         report["steiner"]["segments"] += int(imp.get("segment_points", 0))
@@ -356,7 +358,7 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
         if not improved.complete:
             report["reason"] = (f"{imp.get('still_bad')} tetrahedra still fail the quality "
                                 f"criteria (budget hit: {imp.get('budget_hit')}, targets "
-                                f"given up: {imp.get('exempt')})")
+                                f"given up: {imp['exempt']['given_up']})")
         trace_out = improved.trace
         # the improvement must keep the PLC; where rounding on facets and edges that are
         # not axis-parallel defeats it, say so instead of returning a mesh that looks right
@@ -373,7 +375,8 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
                    report=report, trace=trace_out)
 
 
-def _improve_plc(plc, P, tets, inside, face_facet, quality, reg_vol=None):
+def _improve_plc(plc, P, tets, inside, face_facet, quality, reg_vol=None,
+                 keep_surface=False):
     """The 3D LEPP-Delaunay improvement (lepp.refine3d) of a conforming Delaunay
     tetrahedralization: the whole tetrahedralization, its inside mark and the facet
     faces (each once) with their facet ids; reg_vol (t,) the volume bound of each
@@ -392,4 +395,4 @@ def _improve_plc(plc, P, tets, inside, face_facet, quality, reg_vol=None):
     first[1:] = key[1:] != key[:-1]
     return improve_tets(P, tets, inside, tk[first], face_facet[rows[first], ks[first]],
                         np.asarray(plc.facet_markers, np.int32), tet_max_volume=reg_vol,
-                        **quality)
+                        keep_surface=keep_surface, **quality)

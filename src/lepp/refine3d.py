@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from ._codes import FULL, NEED_WORK, PAUSE, BUDGET
+from ._codes import FULL, NEED_WORK, PAUSE, BUDGET, ENCROACHED
 from .errors import InputError
 from .predicates import orient3d
 from .tetmesh import TetMesh
@@ -198,7 +198,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
                  max_radius_edge=None, max_volume=None, size=None, max_vertices=None,
                  variant="ordered", optimize=True, trace=False, subface_point="circumcenter",
                  max_per_target=64, optimize_options=None, tet_max_volume=None,
-                 progress=False):
+                 keep_surface=False, progress=False):
     """Improve a conforming Delaunay tetrahedralization by 3D LEPP-Delaunay insertion.
 
     points          float64 (n, 3): the vertices (input first; kept first, in order)
@@ -227,17 +227,23 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     subface_point: "circumcenter" (an encroached subface is split at its circumcentre
     when that lies strictly inside it, else at the midpoint of its longest edge) or
     "midpoint" (always the latter).  max_per_target: insertions per target before it is
-    given up (counted in report["exempt"]).  progress: a one-line progress bar on stderr
+    given up (counted in report["exempt"]).  keep_surface: improve the interior only: no
+    point on a subface or subsegment; a target whose point lies on the surface, or
+    would remove or encroach a subface or subsegment, is given up (the kernel's
+    ENCROACHED), not split.  progress: a one-line progress bar on stderr
     (tqdm when installed): vertices and queued targets while improving, then the sliver
     removal passes; it does not change the mesh.
 
     Returns a TetMesh of the inside tetrahedra (points: all the points, input first,
     then the added ones; faces: the boundary of the domain and the faces of internal
     facets, with face_markers from the facets and their facet ids in
-    report["face_facets"]), ``complete`` (no bad tetrahedron left) and ``report``: inserted (and by
-    kind: interior, facet, segment points), encroachments (redirected insertions),
-    targets, exempt (targets given up: max_per_target insertions or no insertion
-    possible), budget_hit, unforced / failed insertions, still_bad, the quality after
+    report["face_facets"]), ``complete`` (no bad tetrahedron left but exempt ones) and
+    ``report``: inserted (and by kind: interior, facet, segment points), encroachments
+    (redirected insertions), targets, exempt {"given_up": targets given up after
+    max_per_target insertions or with no insertion possible (they stay bad: not
+    complete), "surface_keep": targets given up because keep_surface forbids the point
+    they need, "surface_keep_tets": those still there at the end (exempt: not counted in
+    still_bad)}, budget_hit, unforced / failed insertions, still_bad, the quality after
     the improvement and, with optimize, before and after sliver removal.  With trace:
     arrays vertices, tetrahedra, q_min, min_dihedral, max_dihedral, q_classes and
     dihedral_classes (counts per class, edges Q_EDGES and D_EDGES), phase.
@@ -276,6 +282,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     any_crit = any(v > 0 for v in crit.values()) or size is not None
     budget = int(max_vertices) if max_vertices is not None else None
     imp = _Improver(eng, crit, size, variant, budget, subface_point, max_per_target, trace)
+    imp.keep_surface = bool(keep_surface)
     own_bar = progress is True
     imp.bar = Progress3() if own_bar else (progress or None)
     if len(vbounds) > 2:
@@ -284,14 +291,8 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
         imp.run()
     t1 = time.perf_counter()
     report = {"n_input": len(X), "variant": variant, "subface_point": subface_point,
-              "inserted": imp.inserted, "interior_points": int(imp.stats[0]),
-              "facet_points": int(imp.stats[1]), "segment_points": int(imp.stats[2]),
-              "encroachments": int(imp.stats[4]), "targets": imp.targets,
-              "exempt": imp.exempt, "budget_hit": imp.budget_hit,
-              "unforced_insertions": int(imp.stats[3]),
-              "failed_insertions": int(imp.stats[5]),
-              "redirections_exhausted": int(imp.stats[6]),
               "time_improve": t1 - t0}
+    imp.counts(report)
     before = imp.scan()
     opt_report = None
     if optimize and any_crit:
@@ -301,6 +302,14 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
             oo["target"] = max(18.0, crit["min_dih"])
         oo.update(optimize_options or {})
         opt_report = O.optimize(eng, imp, **oo)
+        if keep_surface:
+            # smoothing raises the smallest angle of a star, and next to tetrahedra the
+            # kept surface exempts that may leave others bad: improve those again
+            n_bad, n_keep = imp.count_bad()
+            if n_bad > n_keep:
+                imp.run()
+                imp.counts(report)
+                opt_report["improved_again"] = n_bad - n_keep
     if own_bar:
         imp.bar.close()
     pts, T, nbr, faces, fmark = eng.result()
@@ -308,8 +317,11 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     report["after_improvement"] = before
     if opt_report is not None:
         report["optimize"] = opt_report
-    still_bad = imp.count_bad()
+    n_bad, n_keep = imp.count_bad()
+    still_bad = n_bad - n_keep
     report["still_bad"] = still_bad
+    report["exempt"] = {"given_up": imp.exempt, "surface_keep": len(imp.forbidden),
+                        "surface_keep_tets": n_keep}
     complete = still_bad == 0
     fm = facet_markers[np.clip(fmark, 0, max(n_facets - 1, 0))] if n_facets else \
         np.ones(len(faces), np.int32)
@@ -414,9 +426,20 @@ class _Improver:
         self.trace = []
         self.key = np.zeros(1024)
         self.given_up = set()
+        self.forbidden = set()               # given up: surface="keep" forbids the split
+        self.keep_surface = False
         self.stats = np.zeros(8, np.int64)   # kernel counters, see report below
         self.vbounds = None                  # volume bound per IN label (regions)
         self.bar = None                      # a Progress3, or None
+
+    def counts(self, report):
+        """The insertion counters into report."""
+        st = self.stats
+        report.update(inserted=self.inserted, interior_points=int(st[0]),
+                      facet_points=int(st[1]), segment_points=int(st[2]),
+                      encroachments=int(st[4]), targets=self.targets,
+                      budget_hit=self.budget_hit, unforced_insertions=int(st[3]),
+                      failed_insertions=int(st[5]), redirections_exhausted=int(st[6]))
 
     # ------------------------------------------------------------------ criteria
     def _bad(self, slots):
@@ -472,10 +495,16 @@ class _Improver:
         return S.ALIVE[s] == 1 and self.eng.tet_verts(s) == verts
 
     def count_bad(self):
+        """(bad tetrahedra, of them those exempt: targets surface="keep" forbids)."""
         eng = self.eng
         ns = int(eng.CT[CT_SLOTS])
         slots = np.flatnonzero((eng.S.ALIVE[:ns] == 1) & (eng.B.IN[:ns] != 0))
-        return int(np.count_nonzero(self._bad(slots) >= 0))
+        bad = slots[self._bad(slots) >= 0]
+        if not self.forbidden:
+            return len(bad), 0
+        V = eng.S.T.reshape(-1, 4)[bad].tolist()
+        ex = sum(1 for v in V if tuple(v) in self.forbidden)
+        return len(bad), ex
 
     # ------------------------------------------------------------------ trace
     def scan(self):
@@ -519,7 +548,7 @@ class _Improver:
         OUTT = np.zeros(1 << 16, np.int32)
         STATS = self.stats
         max_v = FIRST + self.budget if self.budget is not None else 2 ** 31 - 2
-        mid = 1 if self.midpoint_faces else 0
+        mid = (1 if self.midpoint_faces else 0) | (2 if self.keep_surface else 0)
         every = 1
         last = 0
         while self.heap:
@@ -567,6 +596,9 @@ class _Improver:
                     self.budget_hit = True
                 break
             if self.alive(s, verts):
-                self.exempt += 1
                 self.given_up.add(verts)
+                if code == ENCROACHED:      # surface="keep" forbids what it needs
+                    self.forbidden.add(verts)
+                else:
+                    self.exempt += 1
         self.record("improve")

@@ -51,7 +51,8 @@ SEGMENT = 2
 class BoundaryState(NamedTuple):
     """Marks and work arrays of the improvement, owned (and grown) by the driver.
 
-    IN    uint8 (t_cap)     1: a tetrahedron of the domain
+    IN    uint8 (t_cap)     != 0: a tetrahedron of the domain (refine3d: 1 + its volume
+                            class; new tetrahedra copy IN from the cavity's)
     FM    int32 (4 t_cap)   face mark: facet id + 1 on a subface (both sides), else 0
     VIS   int32 (t_cap)     visit stamps of the LEPP search
     STK   int32 (s)         LEPP stack
@@ -696,7 +697,8 @@ def _in_tri(P, a, b, c, cc):
 def _place(S, W, CT, B, v, x, y, z, t, kind, ea, eb, fac, midpoint_faces, STATS):
     """Insert vertex v at (x, y, z), splitting what it encroaches instead (at most 32
     redirections; the vertex slot v is reused).  Returns the code of the last attempt
-    (OK: inserted; FULL / NEED_WORK: grow and retry the step)."""
+    (OK: inserted; FULL / NEED_WORK: grow and retry the step; ENCROACHED: bit 2 of
+    midpoint_faces keeps the surface, and p would split or encroach it)."""
     P = S.P
     fface = -1
     for _ in range(32):
@@ -718,6 +720,8 @@ def _place(S, W, CT, B, v, x, y, z, t, kind, ea, eb, fac, midpoint_faces, STATS)
                 STATS[5] += 1
             return code
         STATS[4] += 1
+        if midpoint_faces & 2:
+            return ENCROACHED        # the surface is kept: never split it
         E = B.ENC
         if E[0] == 2:
             u = E[1]
@@ -739,7 +743,7 @@ def _place(S, W, CT, B, v, x, y, z, t, kind, ea, eb, fac, midpoint_faces, STATS)
         fac = B.FM[f] - 1
         t = f >> 2
         done = False
-        if midpoint_faces == 0:
+        if (midpoint_faces & 1) == 0:
             tri_circumcenter(P, a, b, c, B.CC)
             if _in_tri(P, a, b, c, B.CC):
                 x = B.CC[0]
@@ -784,7 +788,9 @@ def improve_target(S, W, CT, B, s, w0, w1, w2, w3, nv, max_v, tries_left, stamp,
 
     Returns (code, nv, tries used, stamp): code OK (t is gone), BUDGET (max_v reached),
     PAUSE (tries used up or OUTT nearly full: the caller drains it and may call again),
-    FAILED (nothing could be inserted: the caller gives the target up), FULL /
+    FAILED (nothing could be inserted: the caller gives the target up), ENCROACHED
+    (midpoint_faces & 2, surface="keep": the terminal edge is on the surface, or its
+    midpoint would split or encroach it; the caller gives the target up), FULL /
     NEED_WORK (grow the arrays, vertex arrays included when nv == len(P), and call
     again)."""
     T = S.T
@@ -816,11 +822,13 @@ def improve_target(S, W, CT, B, s, w0, w1, w2, w3, nv, max_v, tries_left, stamp,
                 fac = B.AL2[0]
             else:
                 kind = SEGMENT
+        if kind != INTERIOR and midpoint_faces & 2:
+            return ENCROACHED, nv, tries, stamp   # the terminal edge is on the kept surface
         S.ID[nv] = nv - 1
         code = _place(S, W, CT, B, nv, 0.5 * (S.P[a, 0] + S.P[c, 0]),
                       0.5 * (S.P[a, 1] + S.P[c, 1]), 0.5 * (S.P[a, 2] + S.P[c, 2]), t, kind,
                       a, c, fac, midpoint_faces, STATS)
-        if code == FULL or code == NEED_WORK:
+        if code == FULL or code == NEED_WORK or code == ENCROACHED:
             return code, nv, tries, stamp
         if code != OK:
             return FAILED, nv, tries, stamp
