@@ -72,3 +72,20 @@ def test_mesh_progress_flag(off, capsys):
     assert "lepp 3D improve" in cap.err and "lepp 3D" not in cap.out
     assert main(["mesh", str(off), "--max-volume", "0.01"]) == 0
     assert capsys.readouterr().err == ""      # not a terminal: no bar by default
+
+
+def test_mesh_summary_names_small_input_angles(tmp_path, capsys):
+    # a 30-degree wedge: one input edge and two facet corners below 60 degrees
+    a = np.radians(30)
+    B = [(0, 0), (1, 0), (np.cos(a), np.sin(a))]
+    W = [(x, y, z) for z in (0, 0.5) for x, y in B]
+    G = [[0, 2, 1], [3, 4, 5], [0, 1, 4, 3], [1, 2, 5, 4], [2, 0, 3, 5]]
+    p = tmp_path / "wedge.off"
+    p.write_text("OFF\n6 5 0\n" + "".join(" ".join(map(repr, map(float, q))) + "\n" for q in W)
+                 + "".join(f"{len(r)} " + " ".join(map(str, r)) + "\n" for r in G))
+    assert main(["mesh", str(p), "--min-dihedral", "35"]) == 0
+    text = capsys.readouterr().out
+    line = [x for x in text.splitlines() if x.startswith("input angles")][0]
+    assert "1 input edges below 60 degrees (smallest 30.00)" in line
+    assert "2 facet angles below 60" in line and "tetrahedra exempt" in line
+    assert "complete       True" in text

@@ -94,6 +94,19 @@ def _print_summary3d(mesh, seconds, out=None):
     if st:
         print(f"steiner        {st['segments']} on edges, {st['facets']} on facets, "
               f"{st['interior']} inside", file=out)
+    ex = mesh.report.get("exempt") or {}
+    d, f = ex.get("dihedral_angles") or {}, ex.get("facet_angles") or {}
+    if d.get("count") or f.get("count") or ex.get("tets") or ex.get("surface_keep"):
+        parts = []
+        if d.get("count"):
+            parts.append(f"{d['count']} input edges below 60 degrees (smallest "
+                         f"{d['smallest']:.2f})")
+        if f.get("count"):
+            parts.append(f"{f['count']} facet angles below 60 (smallest {f['smallest']:.2f})")
+        parts.append(f"{ex.get('tets', 0)} tetrahedra exempt")
+        if ex.get("surface_keep"):
+            parts.append(f"{ex['surface_keep']} targets the kept surface forbids")
+        print(f"input angles   {'; '.join(parts)}", file=out)
     if seconds is not None:
         print(f"time           {seconds:.3f} s", file=out)
     print(f"complete       {mesh.complete}", file=out)

@@ -198,7 +198,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
                  max_radius_edge=None, max_volume=None, size=None, max_vertices=None,
                  variant="ordered", optimize=True, trace=False, subface_point="circumcenter",
                  max_per_target=64, optimize_options=None, tet_max_volume=None,
-                 keep_surface=False, progress=False):
+                 keep_surface=False, small_angles=None, progress=False):
     """Improve a conforming Delaunay tetrahedralization by 3D LEPP-Delaunay insertion.
 
     points          float64 (n, 3): the vertices (input first; kept first, in order)
@@ -230,7 +230,11 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     given up (counted in report["exempt"]).  keep_surface: improve the interior only: no
     point on a subface or subsegment; a target whose point lies on the surface, or
     would remove or encroach a subface or subsegment, is given up (the kernel's
-    ENCROACHED), not split.  progress: a one-line progress bar on stderr
+    ENCROACHED), not split.  small_angles: the input's small angles
+    (mesh3d.small_input_angles); with min_dihedral, a bad tetrahedron whose smallest
+    dihedral angle is below it at an edge touching an input edge or facet corner of an
+    angle below it is exempt (not a target; report["exempt"]["input_angle_tets"]).
+    progress: a one-line progress bar on stderr
     (tqdm when installed): vertices and queued targets while improving, then the sliver
     removal passes; it does not change the mesh.
 
@@ -243,7 +247,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     max_per_target insertions or with no insertion possible (they stay bad: not
     complete), "surface_keep": targets given up because keep_surface forbids the point
     they need, "surface_keep_tets": those still there at the end (exempt: not counted in
-    still_bad)}, budget_hit, unforced / failed insertions, still_bad, the quality after
+    still_bad), "input_angle_tets": bad ones small_angles exempts}, budget_hit, unforced / failed insertions, still_bad, the quality after
     the improvement and, with optimize, before and after sliver removal.  With trace:
     arrays vertices, tetrahedra, q_min, min_dihedral, max_dihedral, q_classes and
     dihedral_classes (counts per class, edges Q_EDGES and D_EDGES), phase.
@@ -283,6 +287,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     budget = int(max_vertices) if max_vertices is not None else None
     imp = _Improver(eng, crit, size, variant, budget, subface_point, max_per_target, trace)
     imp.keep_surface = bool(keep_surface)
+    imp.set_input_angles(small_angles)
     own_bar = progress is True
     imp.bar = Progress3() if own_bar else (progress or None)
     if len(vbounds) > 2:
@@ -305,7 +310,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
         if keep_surface:
             # smoothing raises the smallest angle of a star, and next to tetrahedra the
             # kept surface exempts that may leave others bad: improve those again
-            n_bad, n_keep = imp.count_bad()
+            n_bad, n_keep, _ = imp.count_bad()
             if n_bad > n_keep:
                 imp.run()
                 imp.counts(report)
@@ -317,11 +322,11 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     report["after_improvement"] = before
     if opt_report is not None:
         report["optimize"] = opt_report
-    n_bad, n_keep = imp.count_bad()
+    n_bad, n_keep, n_input = imp.count_bad()
     still_bad = n_bad - n_keep
     report["still_bad"] = still_bad
     report["exempt"] = {"given_up": imp.exempt, "surface_keep": len(imp.forbidden),
-                        "surface_keep_tets": n_keep}
+                        "surface_keep_tets": n_keep, "input_angle_tets": n_input}
     complete = still_bad == 0
     fm = facet_markers[np.clip(fmark, 0, max(n_facets - 1, 0))] if n_facets else \
         np.ones(len(faces), np.int32)
@@ -430,7 +435,25 @@ class _Improver:
         self.keep_surface = False
         self.stats = np.zeros(8, np.int64)   # kernel counters, see report below
         self.vbounds = None                  # volume bound per IN label (regions)
+        self.exempt_geom = None              # small input angles (set_input_angles)
+        self.n_input_exempt = 0
         self.bar = None                      # a Progress3, or None
+
+    def set_input_angles(self, small):
+        """The small input angles (mesh3d.small_input_angles: segment end points and
+        angles, corner vertices and angles); those below min_dihedral exempt the bad
+        tetrahedra at them."""
+        d = self.crit["min_dih"]
+        if small is None or d <= 0:
+            return
+        seg = np.asarray(small["segment_points"], np.float64).reshape(-1, 2, 3)
+        seg = seg[np.asarray(small["segment_angles"], np.float64) < d]
+        cor = np.asarray(small["corners"], np.int64)
+        cor = cor[np.asarray(small["corner_angles"], np.float64) < d] + FIRST
+        if not len(seg) and not len(cor):
+            return
+        AB = seg[:, 1] - seg[:, 0]
+        self.exempt_geom = (seg[:, 0].copy(), AB, (AB ** 2).sum(axis=1), cor)
 
     def counts(self, report):
         """The insertion counters into report."""
@@ -476,7 +499,38 @@ class _Improver:
                 if big.any():
                     from .quality import tet_q
                     key[idx[big]] = tet_q(eng.S.P, V[big])
+        if self.exempt_geom is not None:
+            idx = np.flatnonzero(key >= 0)
+            if len(idx):
+                ex = idx[self._input_exempt(slots[idx])]
+                key[ex] = -1.0
+                self.n_input_exempt = len(ex)
+            else:
+                self.n_input_exempt = 0
         return key
+
+    def _input_exempt(self, slots):
+        """Of the bad slots: those the input forbids to be good (exempt, not targets):
+        the smallest dihedral angle below min_dihedral, at an edge with an endpoint on
+        an input edge whose dihedral angle is below min_dihedral, or at an input corner
+        of a facet angle below it (the 3D counterpart of the 2D input_angle rule)."""
+        from .quality import dihedral_angles, _TE
+        A, AB, L2, corners = self.exempt_geom
+        P = self.eng.S.P
+        V = self.eng.S.T.reshape(-1, 4)[slots].astype(np.int64)
+        D = dihedral_angles(P, V)
+        e = np.argmin(D, axis=1)
+        low = D[np.arange(len(V)), e] < self.crit["min_dih"]
+        ends = np.stack([V[np.arange(len(V)), _TE[e, 0]], V[np.arange(len(V)), _TE[e, 1]]], 1)
+        hit = np.isin(ends, corners).any(axis=1)
+        if len(A):
+            X = P[ends.reshape(-1)]                          # (2b, 3)
+            R = X[:, None, :] - A[None]                      # (2b, k, 3)
+            t = np.einsum("ijk,jk->ij", R, AB)
+            c2 = (np.cross(R, AB[None]) ** 2).sum(axis=2)
+            on = (c2 <= 1e-18 * L2 * L2) & (t >= -1e-9 * L2) & (t <= L2 * (1 + 1e-9))
+            hit |= on.any(axis=1).reshape(-1, 2).any(axis=1)
+        return low & hit
 
     def push(self, slots):
         key = self._bad(slots)
@@ -495,16 +549,18 @@ class _Improver:
         return S.ALIVE[s] == 1 and self.eng.tet_verts(s) == verts
 
     def count_bad(self):
-        """(bad tetrahedra, of them those exempt: targets surface="keep" forbids)."""
+        """(bad tetrahedra but those the input forbids to be good, of them those exempt
+        because surface="keep" forbids their target, bad ones the input exempts)."""
         eng = self.eng
         ns = int(eng.CT[CT_SLOTS])
         slots = np.flatnonzero((eng.S.ALIVE[:ns] == 1) & (eng.B.IN[:ns] != 0))
         bad = slots[self._bad(slots) >= 0]
+        n_input = self.n_input_exempt if self.exempt_geom is not None else 0
         if not self.forbidden:
-            return len(bad), 0
+            return len(bad), 0, n_input
         V = eng.S.T.reshape(-1, 4)[bad].tolist()
         ex = sum(1 for v in V if tuple(v) in self.forbidden)
-        return len(bad), ex
+        return len(bad), ex, n_input
 
     # ------------------------------------------------------------------ trace
     def scan(self):
