@@ -231,7 +231,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     point on a subface or subsegment; a target whose point lies on the surface, or
     would remove or encroach a subface or subsegment, is given up (the kernel's
     ENCROACHED), not split.  small_angles: the input's small angles
-    (mesh3d.small_input_angles); with min_dihedral, a bad tetrahedron whose smallest
+    (small_input_angles, below); with min_dihedral, a bad tetrahedron whose smallest
     dihedral angle is below it at an edge touching an input edge or facet corner of an
     angle below it is exempt (not a target; report["exempt"]["input_angle_tets"]).
     progress: a one-line progress bar on stderr
@@ -440,7 +440,7 @@ class _Improver:
         self.bar = None                      # a Progress3, or None
 
     def set_input_angles(self, small):
-        """The small input angles (mesh3d.small_input_angles: segment end points and
+        """The small input angles (small_input_angles: segment end points and
         angles, corner vertices and angles); those below min_dihedral exempt the bad
         tetrahedra at them."""
         d = self.crit["min_dih"]
@@ -658,3 +658,185 @@ class _Improver:
                 else:
                     self.exempt += 1
         self.record("improve")
+
+
+# --------------------------------------------------------------------------- small input angles
+SMALL_ANGLE = 60.0   # input dihedral and facet angles below this are reported
+
+
+def _turn(e, r0, d):
+    """Angles in [0, 2 pi) of the directions d (m, 3) about the unit axes e (m, 3),
+    counted from the unit vectors r0 (m, 3) perpendicular to e."""
+    d = d - np.einsum("ij,ij->i", d, e)[:, None] * e
+    th = np.arctan2(np.einsum("ij,ij->i", d, np.cross(e, r0)), np.einsum("ij,ij->i", d, r0))
+    return np.where(th < 0, th + 2 * np.pi, th)
+
+
+def _frames(e, d0):
+    """Unit axes and a unit reference direction perpendicular to each."""
+    e = e / np.linalg.norm(e, axis=1)[:, None]
+    r = d0 - np.einsum("ij,ij->i", d0, e)[:, None] * e
+    return e, r / np.linalg.norm(r, axis=1)[:, None]
+
+
+def _sectors(g_ray, th_ray, g_item, th_item, w_item):
+    """Rays (group, angle) cut the full turn of each group into sectors; items (group,
+    angle, weight) fall into one each (every item's group has a ray).  Returns, one row
+    per ray in (group, angle) order -- the sector from that ray to the next one --, the
+    group, the sum of the items' weights and their number."""
+    o = np.lexsort((th_ray, g_ray))
+    g = g_ray[o]
+    j = np.searchsorted(g * 8.0 + th_ray[o], g_item * 8.0 + th_item, side="right") - 1
+    start = np.searchsorted(g, g_item, side="left")
+    end = np.searchsorted(g, g_item, side="right")
+    wrap = j < start
+    j[wrap] = end[wrap] - 1
+    return (g, np.bincount(j, weights=w_item, minlength=len(g)),
+            np.bincount(j, minlength=len(g)))
+
+
+def _small_dihedrals(P, T, FF, n):
+    """Input edges where the domain's dihedral angle between adjacent facets is below
+    SMALL_ANGLE, from a conforming mesh: inside tetrahedra T (m, 4) with their face
+    facets FF (m, 4) (-1: none), points P, n PLC vertices.  Around each subsegment (an
+    edge of subfaces of two or more facets) the subfaces cut the full turn into sectors;
+    the dihedral angles of the tetrahedra in a sector add up to the domain's angle there.
+    Returns [(a, b, degrees)] with (a, b) PLC vertices: the pieces of one input edge
+    are joined at their Steiner points (an input edge has one angle along it)."""
+    from .quality import dihedral_angles, tet_q, _TE, _TO
+    rows, ks = np.nonzero(FF >= 0)
+    if not len(rows):
+        return []
+    tri = T[rows[:, None], OUT[ks]]
+    fac = FF[rows, ks]
+    ea = tri.reshape(-1)
+    eb = tri[:, [1, 2, 0]].reshape(-1)
+    ec = tri[:, [2, 0, 1]].reshape(-1)
+    ef = np.repeat(fac, 3)
+    N = np.int64(len(P))
+    key = np.minimum(ea, eb) * N + np.maximum(ea, eb)
+    uk, inv = np.unique(key, return_inverse=True)
+    pairs = np.unique(np.stack([inv, ef], 1), axis=0)
+    sub = np.bincount(pairs[:, 0], minlength=len(uk)) >= 2
+    if not sub.any():
+        return []
+    gid = np.full(len(uk), -1)
+    gid[sub] = np.arange(int(sub.sum()))
+    usub = uk[sub]
+    lo, hi = usub // N, usub % N
+    g_ray = gid[inv]
+    m = g_ray >= 0
+    g_ray, opp = g_ray[m], ec[m]
+    first = np.unique(g_ray, return_index=True)[1]
+    E, R0 = _frames(P[hi] - P[lo], P[opp[first]] - P[lo])
+    th_ray = _turn(E[g_ray], R0[g_ray], P[opp] - P[lo[g_ray]])
+    # the tetrahedra at those edges: their dihedral angle there and their direction
+    a, b = T[:, _TE[:, 0]], T[:, _TE[:, 1]]
+    tk = np.minimum(a, b) * N + np.maximum(a, b)
+    pos = np.minimum(np.searchsorted(usub, tk), len(usub) - 1)
+    hit = usub[pos] == tk
+    rows_t = np.flatnonzero(hit.any(axis=1))
+    # near-flat tetrahedra that recovery may leave against the surface (dihedral ~0 at
+    # a subsegment, alone in a "sector" between two subfaces) are no part of the angle
+    flat = tet_q(P, T[rows_t]) < 1e-10
+    rows_t = rows_t[~flat]
+    Dt = dihedral_angles(P, T[rows_t])
+    r, e = np.nonzero(hit[rows_t])
+    ti = rows_t[r]
+    D = Dt[r, e]
+    g_item = pos[ti, e]
+    mid = 0.5 * (P[T[ti, _TO[e, 0]]] + P[T[ti, _TO[e, 1]]])
+    th_item = _turn(E[g_item], R0[g_item], mid - P[lo[g_item]])
+    g, ang, cnt = _sectors(g_ray, th_ray, g_item, th_item, D)
+    small = (cnt > 0) & (ang < SMALL_ANGLE)
+    if not small.any():
+        return []
+    best = {}
+    for q, x in zip(g[small].tolist(), ang[small].tolist()):
+        best[q] = min(x, best.get(q, np.inf))
+    # join the pieces of one input edge at their Steiner points (ids >= n)
+    parent = {}
+
+    def find(x):
+        while parent.get(x, x) != x:
+            x = parent[x]
+        return x
+    edges = [(int(lo[q]), int(hi[q]), x) for q, x in best.items()]
+    for u, v, _ in edges:
+        for w in (u, v):
+            if w >= n:
+                ru, rw = find(("e", u, v)), find(("v", w))
+                if ru != rw:
+                    parent[ru] = rw
+    comp = {}
+    for u, v, x in edges:
+        r = find(("e", u, v))
+        c = comp.setdefault(r, [set(), np.inf, None])
+        c[0].update(w for w in (u, v) if w < n)
+        c[1] = min(c[1], x)
+    # a chain not between two PLC vertices is not an input edge's angle (a near-flat
+    # tetrahedron of recovery, angle ~0, between two subfaces): left out
+    return sorted((*sorted(ends), x) for ends, x, _ in comp.values() if len(ends) == 2)
+
+
+def _small_facet_angles(plc):
+    """Corners of facets whose angle between input segments is below SMALL_ANGLE, from the
+    PLC's facet triangulations: at each vertex the segments of a facet cut its plane into
+    sectors, and the angles of the facet's triangles there add up to the facet's angle.
+    Returns [(facet, vertex, degrees)] in PLC numbering."""
+    P = np.asarray(plc.points, np.float64)
+    S = np.asarray(plc.segments, np.int64).reshape(-1, 2)
+    Tr = np.asarray(plc.triangles, np.int64).reshape(-1, 3)
+    if not len(S) or not len(Tr):
+        return []
+    n = np.int64(len(P))
+    sf = np.asarray(plc.segment_facets, np.int64)
+    tf = np.asarray(plc.triangle_facets, np.int64)
+    # rays: each segment from both of its ends; groups: (facet, vertex)
+    rv = np.concatenate([S[:, 0], S[:, 1]])
+    rt = np.concatenate([S[:, 1], S[:, 0]])
+    rf = np.concatenate([sf, sf])
+    gk = rf * n + rv
+    ug, g_ray = np.unique(gk, return_inverse=True)
+    # items: the triangle corners, with their angle
+    cv = Tr.reshape(-1)
+    c1 = Tr[:, [1, 2, 0]].reshape(-1)
+    c2 = Tr[:, [2, 0, 1]].reshape(-1)
+    cf = np.repeat(tf, 3)
+    ck = cf * n + cv
+    pos = np.minimum(np.searchsorted(ug, ck), len(ug) - 1)
+    ok = ug[pos] == ck
+    cv, c1, c2, cf, g_item = cv[ok], c1[ok], c2[ok], cf[ok], pos[ok]
+    u, w = P[c1] - P[cv], P[c2] - P[cv]
+    ang = np.degrees(np.arctan2(np.linalg.norm(np.cross(u, w), axis=1),
+                                np.einsum("ij,ij->i", u, w)))
+    gv, gf = ug % n, ug // n
+    first = np.unique(g_ray, return_index=True)[1]
+    Nrm = np.asarray(plc.normals, np.float64)[gf]
+    E, R0 = _frames(Nrm, P[rt[first]] - P[gv])
+    th_ray = _turn(E[g_ray], R0[g_ray], P[rt] - P[rv])
+    dirs = u / np.linalg.norm(u, axis=1)[:, None] + w / np.linalg.norm(w, axis=1)[:, None]
+    th_item = _turn(E[g_item], R0[g_item], dirs)
+    g, s, cnt = _sectors(g_ray, th_ray, g_item, th_item, ang)
+    small = (cnt > 0) & (s < SMALL_ANGLE)
+    best = {}
+    for q, x in zip(g[small].tolist(), s[small].tolist()):
+        best[q] = min(x, best.get(q, np.inf))
+    return sorted((int(gf[q]), int(gv[q]), x) for q, x in best.items())
+
+
+def small_input_angles(plc, P, tets, inside, face_facet):
+    """The input's small angles (below SMALL_ANGLE degrees) from a conforming mesh of it:
+    dihedral angles of the domain between adjacent facets at input edges, and facet
+    angles between input segments at facet corners (PLC numbering); the data
+    improve_tets takes as small_angles."""
+    T = np.asarray(tets, np.int64)[inside]
+    FF = np.asarray(face_facet, np.int64)[inside]
+    dih = _small_dihedrals(np.asarray(P, np.float64), T, FF, len(plc.points))
+    fa = _small_facet_angles(plc)
+    Pp = np.asarray(P, np.float64)
+    return {"dihedral": dih, "facet": fa,
+            "segment_points": np.array([[Pp[a], Pp[b]] for a, b, _ in dih]).reshape(-1, 2, 3),
+            "segment_angles": np.array([x for _, _, x in dih], np.float64),
+            "corners": np.array([v for _, v, _ in fa], np.int64),
+            "corner_angles": np.array([x for _, _, x in fa], np.float64)}
