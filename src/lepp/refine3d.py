@@ -15,11 +15,12 @@ The Python driver owns the capacities and the queue; the kernels (tet/lepp.py,
 tet/improve.py, tet/optimize.py) work in place and return codes.
 """
 import heapq
+import sys
 import time
 
 import numpy as np
 
-from ._codes import FULL, NEED_WORK, PAUSE, BUDGET
+from ._codes import FULL, NEED_WORK, PAUSE, BUDGET, ENCROACHED
 from .errors import InputError
 from .predicates import orient3d
 from .tetmesh import TetMesh
@@ -92,6 +93,9 @@ class Engine3:
         self.CT = np.zeros(CT_SIZE, np.int64)
         self.CT[CT_SLOTS] = m
         self.B = K.new_boundary(cap, 256)
+        # IN: 0 outside, else 1 + the tetrahedron's volume class (improve_tets); a new
+        # tetrahedron copies IN from the cavity tetrahedron it replaces, so the class
+        # follows the region (cavities cross no subface but those they split)
         self.B.IN[: len(tets)] = np.asarray(inside, np.uint8)
         # subfaces: both sides
         sk = _keys(np.asarray(subfaces, np.int64) + FIRST, nv)
@@ -141,7 +145,7 @@ class Engine3:
         S, B = self.S, self.B
         ns = int(self.CT[CT_SLOTS])
         alive = S.ALIVE[:ns].copy()
-        keep = (alive == 1) & (B.IN[:ns] == 1)
+        keep = (alive == 1) & (B.IN[:ns] != 0)
         vmap = np.arange(len(S.P), dtype=np.int32) - FIRST
         tmp_alive = keep.astype(np.uint8)
         tets, nbr = compact(S.T, S.NB, tmp_alive, ns, vmap)
@@ -193,7 +197,8 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
                  facet_markers=None, *, min_quality=None, min_dihedral=None,
                  max_radius_edge=None, max_volume=None, size=None, max_vertices=None,
                  variant="ordered", optimize=True, trace=False, subface_point="circumcenter",
-                 max_per_target=64, optimize_options=None):
+                 max_per_target=64, optimize_options=None, tet_max_volume=None,
+                 keep_surface=False, small_angles=None, progress=False):
     """Improve a conforming Delaunay tetrahedralization by 3D LEPP-Delaunay insertion.
 
     points          float64 (n, 3): the vertices (input first; kept first, in order)
@@ -209,7 +214,12 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
 
     Criteria (a tetrahedron is bad if any holds; None: off): min_quality (q = 6 sqrt(2)
     V / L_max^3 below it), min_dihedral (degrees), max_radius_edge, max_volume, size
-    (callable (m, 3) centroids -> (m,) longest-edge bound).  max_vertices: the budget
+    (callable (m, 3) centroids -> (m,) longest-edge bound), tet_max_volume (float (t,):
+    a volume bound per given tetrahedron, NaN or <= 0: none; the regions' bounds of
+    TetGen's region list: a tetrahedron's bound is the smaller of it and max_volume, and
+    a new tetrahedron inherits the bound of the cavity tetrahedron it is built in, i.e.
+    of its region, since cavities cross no subface but those they split; sliver removal
+    then keeps every volume below the smallest of the bounds).  max_vertices: the budget
     (total vertices).  variant "ordered" (worst q first, a heap) or "non-ordered" (a
     queue).  optimize: sliver removal afterwards (tet/optimize.py; the improvement's
     result is then no longer Delaunay).  trace: history of both phases.
@@ -217,15 +227,27 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     subface_point: "circumcenter" (an encroached subface is split at its circumcentre
     when that lies strictly inside it, else at the midpoint of its longest edge) or
     "midpoint" (always the latter).  max_per_target: insertions per target before it is
-    given up (counted in report["exempt"]).
+    given up (counted in report["exempt"]).  keep_surface: improve the interior only: no
+    point on a subface or subsegment; a target whose point lies on the surface, or
+    would remove or encroach a subface or subsegment, is given up (the kernel's
+    ENCROACHED), not split.  small_angles: the input's small angles
+    (small_input_angles, below); with min_dihedral, a bad tetrahedron whose smallest
+    dihedral angle is below it at an edge touching an input edge or facet corner of an
+    angle below it is exempt (not a target; report["exempt"]["input_angle_tets"]).
+    progress: a one-line progress bar on stderr
+    (tqdm when installed): vertices and queued targets while improving, then the sliver
+    removal passes; it does not change the mesh.
 
     Returns a TetMesh of the inside tetrahedra (points: all the points, input first,
     then the added ones; faces: the boundary of the domain and the faces of internal
     facets, with face_markers from the facets and their facet ids in
-    report["face_facets"]), ``complete`` (no bad tetrahedron left) and ``report``: inserted (and by
-    kind: interior, facet, segment points), encroachments (redirected insertions),
-    targets, exempt (targets given up: max_per_target insertions or no insertion
-    possible), budget_hit, unforced / failed insertions, still_bad, the quality after
+    report["face_facets"]), ``complete`` (no bad tetrahedron left but exempt ones) and
+    ``report``: inserted (and by kind: interior, facet, segment points), encroachments
+    (redirected insertions), targets, exempt {"given_up": targets given up after
+    max_per_target insertions or with no insertion possible (they stay bad: not
+    complete), "surface_keep": targets given up because keep_surface forbids the point
+    they need, "surface_keep_tets": those still there at the end (exempt: not counted in
+    still_bad), "input_angle_tets": bad ones small_angles exempts}, budget_hit, unforced / failed insertions, still_bad, the quality after
     the improvement and, with optimize, before and after sliver removal.  With trace:
     arrays vertices, tetrahedra, q_min, min_dihedral, max_dihedral, q_classes and
     dihedral_classes (counts per class, edges Q_EDGES and D_EDGES), phase.
@@ -254,24 +276,28 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     if facet_markers is None:
         facet_markers = np.ones(n_facets, np.int32)
     facet_markers = np.asarray(facet_markers, np.int32)
-    eng = Engine3(X, tets, inside, subfaces, subface_facets)
+    labels, vbounds = _volume_classes(inside, tet_max_volume, max_volume, len(tets))
+    eng = Engine3(X, tets, labels, subfaces, subface_facets)
     crit = dict(min_q=float(min_quality or 0.0), min_dih=float(min_dihedral or 0.0),
-                max_rho=float(max_radius_edge or 0.0), max_vol=float(max_volume or 0.0))
+                max_rho=float(max_radius_edge or 0.0), max_vol=float(vbounds[1]))
+    pos = vbounds[vbounds > 0]
+    if len(vbounds) > 2 and len(pos):
+        crit["max_vol"] = float(pos.min())   # for sliver removal; the scan goes by class
     any_crit = any(v > 0 for v in crit.values()) or size is not None
     budget = int(max_vertices) if max_vertices is not None else None
     imp = _Improver(eng, crit, size, variant, budget, subface_point, max_per_target, trace)
+    imp.keep_surface = bool(keep_surface)
+    imp.set_input_angles(small_angles)
+    own_bar = progress is True
+    imp.bar = Progress3() if own_bar else (progress or None)
+    if len(vbounds) > 2:
+        imp.vbounds = vbounds
     if any_crit:
         imp.run()
     t1 = time.perf_counter()
     report = {"n_input": len(X), "variant": variant, "subface_point": subface_point,
-              "inserted": imp.inserted, "interior_points": int(imp.stats[0]),
-              "facet_points": int(imp.stats[1]), "segment_points": int(imp.stats[2]),
-              "encroachments": int(imp.stats[4]), "targets": imp.targets,
-              "exempt": imp.exempt, "budget_hit": imp.budget_hit,
-              "unforced_insertions": int(imp.stats[3]),
-              "failed_insertions": int(imp.stats[5]),
-              "redirections_exhausted": int(imp.stats[6]),
               "time_improve": t1 - t0}
+    imp.counts(report)
     before = imp.scan()
     opt_report = None
     if optimize and any_crit:
@@ -281,13 +307,26 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
             oo["target"] = max(18.0, crit["min_dih"])
         oo.update(optimize_options or {})
         opt_report = O.optimize(eng, imp, **oo)
+        if keep_surface:
+            # smoothing raises the smallest angle of a star, and next to tetrahedra the
+            # kept surface exempts that may leave others bad: improve those again
+            n_bad, n_keep, _ = imp.count_bad()
+            if n_bad > n_keep:
+                imp.run()
+                imp.counts(report)
+                opt_report["improved_again"] = n_bad - n_keep
+    if own_bar:
+        imp.bar.close()
     pts, T, nbr, faces, fmark = eng.result()
     report["time_total"] = time.perf_counter() - t0
     report["after_improvement"] = before
     if opt_report is not None:
         report["optimize"] = opt_report
-    still_bad = imp.count_bad()
+    n_bad, n_keep, n_input = imp.count_bad()
+    still_bad = n_bad - n_keep
     report["still_bad"] = still_bad
+    report["exempt"] = {"given_up": imp.exempt, "surface_keep": len(imp.forbidden),
+                        "surface_keep_tets": n_keep, "input_angle_tets": n_input}
     complete = still_bad == 0
     fm = facet_markers[np.clip(fmark, 0, max(n_facets - 1, 0))] if n_facets else \
         np.ones(len(faces), np.int32)
@@ -295,6 +334,78 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     return TetMesh(points=pts, tets=T, neighbors=nbr, faces=faces,
                    face_markers=np.asarray(fm, np.int32), complete=complete,
                    report=report, trace=imp.trace_arrays() if trace else None)
+
+
+def _volume_classes(inside, tet_max_volume, max_volume, t):
+    """(IN labels uint8 (t,), bound per label float64): label 0 outside, 1 + k the
+    tetrahedra of volume class k, bound[1 + k] its volume bound (0: none), bound[0] = 0."""
+    g = float(max_volume) if max_volume is not None and max_volume > 0 else np.inf
+    ins = np.asarray(inside, bool)
+    if tet_max_volume is None:
+        return ins.astype(np.uint8), np.array([0.0, g if np.isfinite(g) else 0.0])
+    b = np.asarray(tet_max_volume, np.float64).reshape(-1)
+    if len(b) != t:
+        raise InputError(f"tet_max_volume has {len(b)} values for {t} tetrahedra")
+    b = np.where(np.isfinite(b) & (b > 0), b, np.inf)
+    b = np.minimum(b, g)
+    vals, cls = np.unique(b[ins], return_inverse=True)
+    if len(vals) > 254:
+        raise InputError(f"{len(vals)} different volume bounds: at most 254")
+    labels = np.zeros(t, np.uint8)
+    labels[ins] = 1 + cls
+    bounds = np.concatenate([[0.0], np.where(np.isfinite(vals), vals, 0.0)])
+    return labels, bounds
+
+
+class Progress3:
+    """One progress line on stderr for the 3D engine: tqdm when installed, else a plain
+    line rewritten in place (as the 2D engine's, refine2d._progress_bar).  show(phase,
+    vertices, tets, queued) at most every 0.1 s within a phase (force: now); close() ends
+    the line."""
+
+    def __init__(self, stream=None):
+        self.stream = sys.stderr if stream is None else stream
+        try:
+            from tqdm import tqdm
+        except ImportError:
+            tqdm = None
+        self.tq = None if tqdm is None else tqdm(unit=" vertices", desc="lepp 3D",
+                                                  leave=False, file=self.stream)
+        self.n = 0
+        self.last = -1.0
+        self.phase = None
+        self.shown = False
+
+    def show(self, phase, vertices=None, tets=None, queued=None, force=False):
+        now = time.perf_counter()
+        if not force and phase == self.phase and now - self.last < 0.1:
+            return
+        self.last = now
+        self.phase = phase
+        self.shown = True
+        if self.tq is not None:
+            self.tq.set_description(f"lepp 3D {phase}", refresh=False)
+            if vertices is not None:
+                self.tq.update(vertices - self.n)
+                self.n = vertices
+            post = {k: v for k, v in (("tetrahedra", tets), ("queued", queued))
+                    if v is not None}
+            self.tq.set_postfix(post)
+            return
+        parts = [f"{vertices} vertices"] if vertices is not None else []
+        if tets is not None:
+            parts.append(f"{tets} tetrahedra")
+        if queued is not None:
+            parts.append(f"{queued} queued")
+        self.stream.write(f"\rlepp 3D {phase}: " + ", ".join(parts) + " " * 8)
+        self.stream.flush()
+
+    def close(self):
+        if self.tq is not None:
+            self.tq.close()
+        elif self.shown:
+            self.stream.write("\n")
+            self.stream.flush()
 
 
 class _Improver:
@@ -320,7 +431,38 @@ class _Improver:
         self.trace = []
         self.key = np.zeros(1024)
         self.given_up = set()
+        self.forbidden = set()               # given up: surface="keep" forbids the split
+        self.keep_surface = False
         self.stats = np.zeros(8, np.int64)   # kernel counters, see report below
+        self.vbounds = None                  # volume bound per IN label (regions)
+        self.exempt_geom = None              # small input angles (set_input_angles)
+        self.n_input_exempt = 0
+        self.bar = None                      # a Progress3, or None
+
+    def set_input_angles(self, small):
+        """The small input angles (small_input_angles: segment end points and
+        angles, corner vertices and angles); those below min_dihedral exempt the bad
+        tetrahedra at them."""
+        d = self.crit["min_dih"]
+        if small is None or d <= 0:
+            return
+        seg = np.asarray(small["segment_points"], np.float64).reshape(-1, 2, 3)
+        seg = seg[np.asarray(small["segment_angles"], np.float64) < d]
+        cor = np.asarray(small["corners"], np.int64)
+        cor = cor[np.asarray(small["corner_angles"], np.float64) < d] + FIRST
+        if not len(seg) and not len(cor):
+            return
+        AB = seg[:, 1] - seg[:, 0]
+        self.exempt_geom = (seg[:, 0].copy(), AB, (AB ** 2).sum(axis=1), cor)
+
+    def counts(self, report):
+        """The insertion counters into report."""
+        st = self.stats
+        report.update(inserted=self.inserted, interior_points=int(st[0]),
+                      facet_points=int(st[1]), segment_points=int(st[2]),
+                      encroachments=int(st[4]), targets=self.targets,
+                      budget_hit=self.budget_hit, unforced_insertions=int(st[3]),
+                      failed_insertions=int(st[5]), redirections_exhausted=int(st[6]))
 
     # ------------------------------------------------------------------ criteria
     def _bad(self, slots):
@@ -330,11 +472,22 @@ class _Improver:
             self.key = np.zeros(2 * n)
         slots = np.ascontiguousarray(slots, np.int32)
         c = self.crit
-        K.badness(eng.S.P, eng.S.T, eng.B.IN, slots, n, c["min_q"], c["min_dih"],
-                  c["max_rho"], c["max_vol"], self.key)
-        key = self.key[:n].copy()
+        if self.vbounds is None:
+            K.badness(eng.S.P, eng.S.T, eng.B.IN, slots, n, c["min_q"], c["min_dih"],
+                      c["max_rho"], c["max_vol"], self.key)
+            key = self.key[:n].copy()
+        else:
+            # one kernel call per volume class (IN label) among the slots
+            key = np.full(n, -1.0)
+            lab = eng.B.IN[slots]
+            for v in np.unique(lab[lab != 0]).tolist():
+                idx = np.flatnonzero(lab == v)
+                sub = np.ascontiguousarray(slots[idx])
+                K.badness(eng.S.P, eng.S.T, eng.B.IN, sub, len(sub), c["min_q"],
+                          c["min_dih"], c["max_rho"], float(self.vbounds[v]), self.key)
+                key[idx] = self.key[:len(sub)]
         if self.size is not None:
-            ins = eng.B.IN[slots] == 1
+            ins = eng.B.IN[slots] != 0
             idx = np.flatnonzero(ins & (key < 0))
             if len(idx):
                 V = eng.S.T.reshape(-1, 4)[slots[idx]]
@@ -346,7 +499,38 @@ class _Improver:
                 if big.any():
                     from .quality import tet_q
                     key[idx[big]] = tet_q(eng.S.P, V[big])
+        if self.exempt_geom is not None:
+            idx = np.flatnonzero(key >= 0)
+            if len(idx):
+                ex = idx[self._input_exempt(slots[idx])]
+                key[ex] = -1.0
+                self.n_input_exempt = len(ex)
+            else:
+                self.n_input_exempt = 0
         return key
+
+    def _input_exempt(self, slots):
+        """Of the bad slots: those the input forbids to be good (exempt, not targets):
+        the smallest dihedral angle below min_dihedral, at an edge with an endpoint on
+        an input edge whose dihedral angle is below min_dihedral, or at an input corner
+        of a facet angle below it (the 3D counterpart of the 2D input_angle rule)."""
+        from .quality import dihedral_angles, _TE
+        A, AB, L2, corners = self.exempt_geom
+        P = self.eng.S.P
+        V = self.eng.S.T.reshape(-1, 4)[slots].astype(np.int64)
+        D = dihedral_angles(P, V)
+        e = np.argmin(D, axis=1)
+        low = D[np.arange(len(V)), e] < self.crit["min_dih"]
+        ends = np.stack([V[np.arange(len(V)), _TE[e, 0]], V[np.arange(len(V)), _TE[e, 1]]], 1)
+        hit = np.isin(ends, corners).any(axis=1)
+        if len(A):
+            X = P[ends.reshape(-1)]                          # (2b, 3)
+            R = X[:, None, :] - A[None]                      # (2b, k, 3)
+            t = np.einsum("ijk,jk->ij", R, AB)
+            c2 = (np.cross(R, AB[None]) ** 2).sum(axis=2)
+            on = (c2 <= 1e-18 * L2 * L2) & (t >= -1e-9 * L2) & (t <= L2 * (1 + 1e-9))
+            hit |= on.any(axis=1).reshape(-1, 2).any(axis=1)
+        return low & hit
 
     def push(self, slots):
         key = self._bad(slots)
@@ -365,10 +549,18 @@ class _Improver:
         return S.ALIVE[s] == 1 and self.eng.tet_verts(s) == verts
 
     def count_bad(self):
+        """(bad tetrahedra but those the input forbids to be good, of them those exempt
+        because surface="keep" forbids their target, bad ones the input exempts)."""
         eng = self.eng
         ns = int(eng.CT[CT_SLOTS])
-        slots = np.flatnonzero((eng.S.ALIVE[:ns] == 1) & (eng.B.IN[:ns] == 1))
-        return int(np.count_nonzero(self._bad(slots) >= 0))
+        slots = np.flatnonzero((eng.S.ALIVE[:ns] == 1) & (eng.B.IN[:ns] != 0))
+        bad = slots[self._bad(slots) >= 0]
+        n_input = self.n_input_exempt if self.exempt_geom is not None else 0
+        if not self.forbidden:
+            return len(bad), 0, n_input
+        V = eng.S.T.reshape(-1, 4)[bad].tolist()
+        ex = sum(1 for v in V if tuple(v) in self.forbidden)
+        return len(bad), ex, n_input
 
     # ------------------------------------------------------------------ trace
     def scan(self):
@@ -383,6 +575,9 @@ class _Improver:
                 "dihedral_classes": out[4 + nq:].astype(int).tolist()}
 
     def record(self, phase):
+        if self.bar is not None:
+            self.bar.show(phase, self.eng.nv - FIRST,
+                          queued=len(self.heap) if phase == "improve" else None)
         if self.tracing:
             s = self.scan()
             s["phase"] = phase
@@ -404,12 +599,12 @@ class _Improver:
     def run(self):
         eng = self.eng
         ns = int(eng.CT[CT_SLOTS])
-        self.push(np.flatnonzero((eng.S.ALIVE[:ns] == 1) & (eng.B.IN[:ns] == 1)))
+        self.push(np.flatnonzero((eng.S.ALIVE[:ns] == 1) & (eng.B.IN[:ns] != 0)))
         self.record("improve")
         OUTT = np.zeros(1 << 16, np.int32)
         STATS = self.stats
         max_v = FIRST + self.budget if self.budget is not None else 2 ** 31 - 2
-        mid = 1 if self.midpoint_faces else 0
+        mid = (1 if self.midpoint_faces else 0) | (2 if self.keep_surface else 0)
         every = 1
         last = 0
         while self.heap:
@@ -420,6 +615,8 @@ class _Improver:
             if not self.alive(s, verts):
                 continue
             self.targets += 1
+            if self.bar is not None and not self.targets & 255:
+                self.bar.show("improve", eng.nv - FIRST, queued=len(self.heap))
             left = self.max_per_target
             while True:
                 if self.stamp > 2 ** 31 - 2 ** 20:
@@ -455,6 +652,191 @@ class _Improver:
                     self.budget_hit = True
                 break
             if self.alive(s, verts):
-                self.exempt += 1
                 self.given_up.add(verts)
+                if code == ENCROACHED:      # surface="keep" forbids what it needs
+                    self.forbidden.add(verts)
+                else:
+                    self.exempt += 1
         self.record("improve")
+
+
+# --------------------------------------------------------------------------- small input angles
+SMALL_ANGLE = 60.0   # input dihedral and facet angles below this are reported
+
+
+def _turn(e, r0, d):
+    """Angles in [0, 2 pi) of the directions d (m, 3) about the unit axes e (m, 3),
+    counted from the unit vectors r0 (m, 3) perpendicular to e."""
+    d = d - np.einsum("ij,ij->i", d, e)[:, None] * e
+    th = np.arctan2(np.einsum("ij,ij->i", d, np.cross(e, r0)), np.einsum("ij,ij->i", d, r0))
+    return np.where(th < 0, th + 2 * np.pi, th)
+
+
+def _frames(e, d0):
+    """Unit axes and a unit reference direction perpendicular to each."""
+    e = e / np.linalg.norm(e, axis=1)[:, None]
+    r = d0 - np.einsum("ij,ij->i", d0, e)[:, None] * e
+    return e, r / np.linalg.norm(r, axis=1)[:, None]
+
+
+def _sectors(g_ray, th_ray, g_item, th_item, w_item):
+    """Rays (group, angle) cut the full turn of each group into sectors; items (group,
+    angle, weight) fall into one each (every item's group has a ray).  Returns, one row
+    per ray in (group, angle) order -- the sector from that ray to the next one --, the
+    group, the sum of the items' weights and their number."""
+    o = np.lexsort((th_ray, g_ray))
+    g = g_ray[o]
+    j = np.searchsorted(g * 8.0 + th_ray[o], g_item * 8.0 + th_item, side="right") - 1
+    start = np.searchsorted(g, g_item, side="left")
+    end = np.searchsorted(g, g_item, side="right")
+    wrap = j < start
+    j[wrap] = end[wrap] - 1
+    return (g, np.bincount(j, weights=w_item, minlength=len(g)),
+            np.bincount(j, minlength=len(g)))
+
+
+def _small_dihedrals(P, T, FF, n):
+    """Input edges where the domain's dihedral angle between adjacent facets is below
+    SMALL_ANGLE, from a conforming mesh: inside tetrahedra T (m, 4) with their face
+    facets FF (m, 4) (-1: none), points P, n PLC vertices.  Around each subsegment (an
+    edge of subfaces of two or more facets) the subfaces cut the full turn into sectors;
+    the dihedral angles of the tetrahedra in a sector add up to the domain's angle there.
+    Returns [(a, b, degrees)] with (a, b) PLC vertices: the pieces of one input edge
+    are joined at their Steiner points (an input edge has one angle along it)."""
+    from .quality import dihedral_angles, tet_q, _TE, _TO
+    rows, ks = np.nonzero(FF >= 0)
+    if not len(rows):
+        return []
+    tri = T[rows[:, None], OUT[ks]]
+    fac = FF[rows, ks]
+    ea = tri.reshape(-1)
+    eb = tri[:, [1, 2, 0]].reshape(-1)
+    ec = tri[:, [2, 0, 1]].reshape(-1)
+    ef = np.repeat(fac, 3)
+    N = np.int64(len(P))
+    key = np.minimum(ea, eb) * N + np.maximum(ea, eb)
+    uk, inv = np.unique(key, return_inverse=True)
+    pairs = np.unique(np.stack([inv, ef], 1), axis=0)
+    sub = np.bincount(pairs[:, 0], minlength=len(uk)) >= 2
+    if not sub.any():
+        return []
+    gid = np.full(len(uk), -1)
+    gid[sub] = np.arange(int(sub.sum()))
+    usub = uk[sub]
+    lo, hi = usub // N, usub % N
+    g_ray = gid[inv]
+    m = g_ray >= 0
+    g_ray, opp = g_ray[m], ec[m]
+    first = np.unique(g_ray, return_index=True)[1]
+    E, R0 = _frames(P[hi] - P[lo], P[opp[first]] - P[lo])
+    th_ray = _turn(E[g_ray], R0[g_ray], P[opp] - P[lo[g_ray]])
+    # the tetrahedra at those edges: their dihedral angle there and their direction
+    a, b = T[:, _TE[:, 0]], T[:, _TE[:, 1]]
+    tk = np.minimum(a, b) * N + np.maximum(a, b)
+    pos = np.minimum(np.searchsorted(usub, tk), len(usub) - 1)
+    hit = usub[pos] == tk
+    rows_t = np.flatnonzero(hit.any(axis=1))
+    # near-flat tetrahedra that recovery may leave against the surface (dihedral ~0 at
+    # a subsegment, alone in a "sector" between two subfaces) are no part of the angle
+    flat = tet_q(P, T[rows_t]) < 1e-10
+    rows_t = rows_t[~flat]
+    Dt = dihedral_angles(P, T[rows_t])
+    r, e = np.nonzero(hit[rows_t])
+    ti = rows_t[r]
+    D = Dt[r, e]
+    g_item = pos[ti, e]
+    mid = 0.5 * (P[T[ti, _TO[e, 0]]] + P[T[ti, _TO[e, 1]]])
+    th_item = _turn(E[g_item], R0[g_item], mid - P[lo[g_item]])
+    g, ang, cnt = _sectors(g_ray, th_ray, g_item, th_item, D)
+    small = (cnt > 0) & (ang < SMALL_ANGLE)
+    if not small.any():
+        return []
+    best = {}
+    for q, x in zip(g[small].tolist(), ang[small].tolist()):
+        best[q] = min(x, best.get(q, np.inf))
+    # join the pieces of one input edge at their Steiner points (ids >= n)
+    parent = {}
+
+    def find(x):
+        while parent.get(x, x) != x:
+            x = parent[x]
+        return x
+    edges = [(int(lo[q]), int(hi[q]), x) for q, x in best.items()]
+    for u, v, _ in edges:
+        for w in (u, v):
+            if w >= n:
+                ru, rw = find(("e", u, v)), find(("v", w))
+                if ru != rw:
+                    parent[ru] = rw
+    comp = {}
+    for u, v, x in edges:
+        r = find(("e", u, v))
+        c = comp.setdefault(r, [set(), np.inf, None])
+        c[0].update(w for w in (u, v) if w < n)
+        c[1] = min(c[1], x)
+    # a chain not between two PLC vertices is not an input edge's angle (a near-flat
+    # tetrahedron of recovery, angle ~0, between two subfaces): left out
+    return sorted((*sorted(ends), x) for ends, x, _ in comp.values() if len(ends) == 2)
+
+
+def _small_facet_angles(plc):
+    """Corners of facets whose angle between input segments is below SMALL_ANGLE, from the
+    PLC's facet triangulations: at each vertex the segments of a facet cut its plane into
+    sectors, and the angles of the facet's triangles there add up to the facet's angle.
+    Returns [(facet, vertex, degrees)] in PLC numbering."""
+    P = np.asarray(plc.points, np.float64)
+    S = np.asarray(plc.segments, np.int64).reshape(-1, 2)
+    Tr = np.asarray(plc.triangles, np.int64).reshape(-1, 3)
+    if not len(S) or not len(Tr):
+        return []
+    n = np.int64(len(P))
+    sf = np.asarray(plc.segment_facets, np.int64)
+    tf = np.asarray(plc.triangle_facets, np.int64)
+    # rays: each segment from both of its ends; groups: (facet, vertex)
+    rv = np.concatenate([S[:, 0], S[:, 1]])
+    rt = np.concatenate([S[:, 1], S[:, 0]])
+    rf = np.concatenate([sf, sf])
+    gk = rf * n + rv
+    ug, g_ray = np.unique(gk, return_inverse=True)
+    # items: the triangle corners, with their angle
+    cv = Tr.reshape(-1)
+    c1 = Tr[:, [1, 2, 0]].reshape(-1)
+    c2 = Tr[:, [2, 0, 1]].reshape(-1)
+    cf = np.repeat(tf, 3)
+    ck = cf * n + cv
+    pos = np.minimum(np.searchsorted(ug, ck), len(ug) - 1)
+    ok = ug[pos] == ck
+    cv, c1, c2, cf, g_item = cv[ok], c1[ok], c2[ok], cf[ok], pos[ok]
+    u, w = P[c1] - P[cv], P[c2] - P[cv]
+    ang = np.degrees(np.arctan2(np.linalg.norm(np.cross(u, w), axis=1),
+                                np.einsum("ij,ij->i", u, w)))
+    gv, gf = ug % n, ug // n
+    first = np.unique(g_ray, return_index=True)[1]
+    Nrm = np.asarray(plc.normals, np.float64)[gf]
+    E, R0 = _frames(Nrm, P[rt[first]] - P[gv])
+    th_ray = _turn(E[g_ray], R0[g_ray], P[rt] - P[rv])
+    dirs = u / np.linalg.norm(u, axis=1)[:, None] + w / np.linalg.norm(w, axis=1)[:, None]
+    th_item = _turn(E[g_item], R0[g_item], dirs)
+    g, s, cnt = _sectors(g_ray, th_ray, g_item, th_item, ang)
+    small = (cnt > 0) & (s < SMALL_ANGLE)
+    best = {}
+    for q, x in zip(g[small].tolist(), s[small].tolist()):
+        best[q] = min(x, best.get(q, np.inf))
+    return sorted((int(gf[q]), int(gv[q]), x) for q, x in best.items())
+
+
+def small_input_angles(plc, P, tets, inside, face_facet):
+    """The input's small angles (below SMALL_ANGLE degrees) from a conforming mesh of it:
+    dihedral angles of the domain between adjacent facets at input edges, and facet
+    angles between input segments at facet corners (PLC numbering); the data
+    improve_tets takes as small_angles."""
+    T = np.asarray(tets, np.int64)[inside]
+    FF = np.asarray(face_facet, np.int64)[inside]
+    dih = _small_dihedrals(np.asarray(P, np.float64), T, FF, len(plc.points))
+    fa = _small_facet_angles(plc)
+    Pp = np.asarray(P, np.float64)
+    return {"dihedral": dih, "facet": fa,
+            "segment_points": np.array([[Pp[a], Pp[b]] for a, b, _ in dih]).reshape(-1, 2, 3),
+            "segment_angles": np.array([x for _, _, x in dih], np.float64),
+            "corners": np.array([v for _, v, _ in fa], np.int64),
+            "corner_angles": np.array([x for _, _, x in fa], np.float64)}
