@@ -147,7 +147,10 @@ def test_optimize_keeps_a_valid_mesh_and_does_not_lower_quality(shape):
     # sliver removal moves vertices: a valid tetrahedralization, no longer Delaunay
     check_tetmesh(b.points, b.tets, b.neighbors, b.faces, input_points=X, delaunay=False,
                   convex=False)
-    assert np.array_equal(a.tets, b.tets)
+    # flips change the topology, not the domain; smoothing alone keeps the topology
+    assert np.isclose(b.volumes().sum(), a.volumes().sum())
+    c = improve_tets(m0.points, m0.tets, min_quality=0.1, optimize_options={"flips": False})
+    assert np.array_equal(a.tets, c.tets)
     da = dihedral_angles(a.points, a.tets).min()
     db = dihedral_angles(b.points, b.tets).min()
     assert db >= da

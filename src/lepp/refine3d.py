@@ -306,7 +306,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
         if crit["min_dih"] > 0:
             oo["target"] = max(18.0, crit["min_dih"])
         oo.update(optimize_options or {})
-        opt_report = O.optimize(eng, imp, **oo)
+        opt_report = O.optimize(eng, imp, before=before, **oo)
         if keep_surface:
             # smoothing raises the smallest angle of a star, and next to tetrahedra the
             # kept surface exempts that may leave others bad: improve those again

@@ -1,5 +1,13 @@
-"""Sliver removal after the LEPP-Delaunay improvement: vertex smoothing and random
-perturbation, scored by one quality measure (the smallest dihedral angle of the star).
+"""Sliver removal after the LEPP-Delaunay improvement: flips (tet/flip.py), vertex
+smoothing and random perturbation, scored by one quality measure (the smallest dihedral
+angle of the tetrahedra an operation touches).
+
+Schedule (``optimize``): a list of the tetrahedra below the target angle (one scan of
+the mesh); per pass, flips on them first (edge removal, 2-3; cheap, and they change the
+topology where no vertex move can help), then smoothing of the free vertices of those
+still bad; the next pass looks at the ones still bad, the new tetrahedra of the flips
+and the stars of the moved vertices (no rescan).  Flips keep every subface and
+subsegment; so do the moves below.
 
 A free vertex (no subface has it, every tetrahedron around it is inside) moves to the
 best of a few candidate positions -- the centroid of its link (Laplacian smoothing)
@@ -148,8 +156,9 @@ def smooth_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, v, n_random, seed, FIX
 
 @njit(refcount=False)
 def smooth_pass(P, T, NB, VT, IN, FM, VIS, stamp0, STAR, verts, n_random, seed, FIXED,
-                qfloor, vmax):
-    """smooth_vertex on each of verts; returns (vertices moved, last stamp, seed)."""
+                qfloor, vmax, MOVED):
+    """smooth_vertex on each of verts; the moved ones into MOVED.  Returns (vertices
+    moved, last stamp, seed)."""
     moved = 0
     stamp = stamp0
     for i in range(verts.shape[0]):
@@ -157,16 +166,34 @@ def smooth_pass(P, T, NB, VT, IN, FM, VIS, stamp0, STAR, verts, n_random, seed, 
         g, seed = smooth_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, verts[i],
                                 n_random, seed, FIXED, qfloor, vmax)
         if g > 0.0:
+            MOVED[moved] = verts[i]
             moved += 1
     return moved, stamp, seed
 
 
 @njit(refcount=False)
-def mark_sliver_vertices(P, T, IN, ALIVE, n_slots, target, MARK):
-    """MARK[v] = 1 for the vertices of inside tetrahedra whose smallest dihedral angle
-    is below target (degrees); returns the number of such tetrahedra."""
-    nb = 0
+def list_bad(P, T, IN, ALIVE, n_slots, target, LIST):
+    """The inside tetrahedra whose smallest dihedral angle is below target (degrees)
+    into LIST (room for n_slots); returns their number."""
+    n = 0
     for t in range(n_slots):
+        if ALIVE[t] == 0 or IN[t] == 0:
+            continue
+        b = 4 * t
+        q, dmin, dmax, rho, vol = tet_measures(P, T[b], T[b + 1], T[b + 2], T[b + 3])
+        if dmin < target:
+            LIST[n] = t
+            n += 1
+    return n
+
+
+@njit(refcount=False)
+def mark_list(P, T, IN, ALIVE, LIST, n, target, MARK):
+    """MARK[v] = 1 for the vertices of the tetrahedra LIST[:n] (alive, inside) whose
+    smallest dihedral angle is below target; returns the number of such tetrahedra."""
+    nb = 0
+    for i in range(n):
+        t = LIST[i]
         if ALIVE[t] == 0 or IN[t] == 0:
             continue
         b = 4 * t
@@ -178,35 +205,136 @@ def mark_sliver_vertices(P, T, IN, ALIVE, n_slots, target, MARK):
     return nb
 
 
-def optimize(eng, imp, target=18.0, passes=6, n_random=8, qfloor=0.0, vmax=0.0):
-    """Smooth the vertices of tetrahedra whose smallest dihedral angle is below
-    `target` (degrees), for at most `passes` passes or until no vertex moves.  Returns
-    a report (moves per pass, quality before and after).  eng: refine3d.Engine3;
-    imp: the improver (its scan and trace); qfloor: no move brings a star's smallest q
-    below min(qfloor, its value before), and no largest volume above vmax (the driver
-    passes min_quality and max_volume)."""
-    S, B = eng.S, eng.B
-    ns = int(eng.CT[0])
-    before = imp.scan()
-    FIXED = np.zeros(len(S.P), np.uint8)
+@njit(refcount=False)
+def next_list(P, T, NB, VT, IN, ALIVE, VIS, stamp, STAR, MK, LIST, n, MOVED, nmoved,
+              target, OUT):
+    """The tetrahedra below target among LIST[:n] and the stars of MOVED[:nmoved], once
+    each, into OUT; returns their number, -1 if OUT was too small (the caller scans the
+    mesh instead).  MK (all 0, W.MK) marks the ones taken and is cleared again; the
+    stars stamp VIS with stamp, stamp + 1, ... (new)."""
+    m = 0
+    cap = OUT.shape[0]
+    full = False
+    for i in range(n):
+        t = LIST[i]
+        if ALIVE[t] == 0 or IN[t] == 0 or MK[t] != 0:
+            continue
+        b = 4 * t
+        q, dmin, dmax, rho, vol = tet_measures(P, T[b], T[b + 1], T[b + 2], T[b + 3])
+        if dmin < target:
+            if m == cap:
+                full = True
+                break
+            MK[t] = 1
+            OUT[m] = t
+            m += 1
+    for i in range(nmoved):
+        if full:
+            break
+        ns = vertex_star(T, NB, VT, VIS, stamp + i, STAR, MOVED[i])
+        if ns < 0:
+            full = True
+            break
+        for j in range(ns):
+            t = STAR[j]
+            if IN[t] == 0 or MK[t] != 0:
+                continue
+            b = 4 * t
+            q, dmin, dmax, rho, vol = tet_measures(P, T[b], T[b + 1], T[b + 2], T[b + 3])
+            if dmin < target:
+                if m == cap:
+                    full = True
+                    break
+                MK[t] = 1
+                OUT[m] = t
+                m += 1
+    for i in range(m):
+        MK[OUT[i]] = 0
+    return -1 if full else m
+
+
+def optimize(eng, imp, target=18.0, passes=6, n_random=8, qfloor=0.0, vmax=0.0,
+             flips=True, before=None):
+    """Sliver removal on the tetrahedra whose smallest dihedral angle is below `target`
+    (degrees), for at most `passes` passes or until a pass changes nothing (module
+    docstring).  eng: refine3d.Engine3; imp: the improver (its scan, trace and visit
+    stamp); qfloor: no operation brings the smallest q of what it touches below
+    min(qfloor, its value before), nor, if vmax > 0, its largest volume above
+    max(vmax, its value before) (the driver passes min_quality and max_volume);
+    flips=False: smoothing and perturbation only (no topology change); before: the
+    quality scan of the mesh, if the caller has it.
+
+    Returns a report: per pass ("passes", a list of dicts) the tetrahedra below target
+    at its start ("bad"), the flips by kind ("flip23", "flip32", "flip44",
+    "edge_removal": 5 to flip.MAX_RING tetrahedra around the edge) and the vertices
+    moved ("moves"); "moves" (per pass, as before), the target, and the quality
+    before and after."""
+    from .flip import flip_pass, new_flip_work, C_23, C_32, C_44, C_EDGE
+    from .._codes import FULL
+    from .mesh import CT_SLOTS, CT_FREE
+    if before is None:
+        before = imp.scan()
+    FIXED = np.zeros(len(eng.S.P), np.uint8)
     FIXED[: 1 + eng.n_input] = 1          # the infinite vertex and the input vertices
     moves = []
+    passes_rep = []
     seed = np.int64(88172645)
-    stamp = imp.stamp
     STAR = np.zeros(4096, np.int32)
-    MARK = np.zeros(len(S.P), np.uint8)
+    MARK = np.zeros(len(eng.S.P), np.uint8)
+    MOVED = np.zeros(len(eng.S.P), np.int32)
+    FW = new_flip_work()
+    COUNTS = np.zeros(8, np.int64)
+    target = float(target)
+    n = -1
+    LIST = np.zeros(0, np.int32)
     for _ in range(passes):
+        S, B = eng.S, eng.B
+        if imp.stamp > 2 ** 31 - 2 ** 24:
+            B.VIS[:] = 0
+            imp.stamp = 0
+        if n < 0:                              # a scan of the whole mesh
+            ns = int(eng.CT[CT_SLOTS])
+            LIST = np.zeros(ns + 1024, np.int32)
+            n = int(list_bad(S.P, S.T, B.IN, S.ALIVE, ns, target, LIST))
+        if n == 0:
+            break
+        rep = {"bad": n}
+        COUNTS[:] = 0
+        if flips:
+            if len(LIST) < 4 * n + 1024:
+                LIST = np.concatenate([LIST[:n], np.zeros(4 * n + 1024, np.int32)])
+            start = 0
+            while True:
+                code, start, n = flip_pass(eng.S, eng.W, eng.CT, eng.B, FW, LIST, n, start,
+                                           target, float(qfloor), float(vmax), COUNTS)
+                if code != FULL:
+                    break
+                eng._grow_tets(int(eng.CT[CT_SLOTS]) + 64)
+        rep.update(flip23=int(COUNTS[C_23]), flip32=int(COUNTS[C_32]),
+                   flip44=int(COUNTS[C_44]), edge_removal=int(COUNTS[C_EDGE]))
+        nflips = int(COUNTS[:4].sum())
+        S, B = eng.S, eng.B
         MARK[:] = 0
-        nb = mark_sliver_vertices(S.P, S.T, B.IN, S.ALIVE, ns, float(target), MARK)
-        if nb == 0:
-            break
-        verts = np.flatnonzero(MARK).astype(np.int32)
-        m, stamp, seed = smooth_pass(S.P, S.T, S.NB, S.VT, B.IN, B.FM, B.VIS, stamp, STAR,
-                                     verts, n_random, seed, FIXED, qfloor, vmax)
-        moves.append(int(m))
+        nb = mark_list(S.P, S.T, B.IN, S.ALIVE, LIST, n, target, MARK)
+        m = 0
+        if nb:
+            verts = np.flatnonzero(MARK).astype(np.int32)
+            m, imp.stamp, seed = smooth_pass(S.P, S.T, S.NB, S.VT, B.IN, B.FM, B.VIS,
+                                             imp.stamp, STAR, verts, n_random, seed, FIXED,
+                                             qfloor, vmax, MOVED)
+            m = int(m)
+        rep["moves"] = m
+        moves.append(m)
+        passes_rep.append(rep)
         imp.record("optimize")
-        if m == 0:
+        if m == 0 and nflips == 0:
             break
-    imp.stamp = stamp
+        imp.stamp += 1
+        OUT = np.zeros(max(2 * n + 16 * m, 1024), np.int32)
+        n = int(next_list(S.P, S.T, S.NB, S.VT, B.IN, S.ALIVE, B.VIS, imp.stamp, STAR,
+                          eng.W.MK, LIST, n, MOVED, m, target, OUT))
+        imp.stamp += m
+        LIST = OUT
     after = imp.scan()
-    return {"target": target, "moves": moves, "before": before, "after": after}
+    return {"target": target, "moves": moves, "passes": passes_rep, "before": before,
+            "after": after}
