@@ -274,12 +274,13 @@ def _old_measures(P, T, OLD, nold):
 
 # --------------------------------------------------------------------------- 2-3
 @njit(refcount=False)
-def flip23(S, W, CT, B, FW, t, k, qfloor, vmax):
+def flip23(S, W, CT, B, FW, t, k, qfloor, vmax, gain_min):
     """Flip face k of inside tetrahedron t (the face opposite T[4t + k]) into three
     tetrahedra around the edge joining the two opposite vertices (module docstring).
     Returns (OK, gain in degrees), (NO_FLIP, 0) when the face is a subface, the other
     side is not inside, a new tetrahedron would not be positive or the flip does not
-    raise the smallest dihedral angle, or (FULL, 0)."""
+    raise the smallest dihedral angle by more than gain_min degrees (0 in the
+    optimisation; -inf takes every valid flip, for the tests), or (FULL, 0)."""
     T = S.T
     b = 4 * t
     f = b + k
@@ -314,15 +315,16 @@ def flip23(S, W, CT, B, FW, t, k, qfloor, vmax):
     s0, q0, v0 = _old_measures(S.P, T, OLD, 2)
     qmin = min(qfloor, q0)
     vlim = max(vmax, v0) if vmax > 0.0 else np.inf
+    s0 = s0 + gain_min
     P = S.P
     s1 = _score(P, x, y, d, e, qmin, vlim)
-    if s1 <= s0:
+    if s1 < 0.0 or s1 <= s0:
         return NO_FLIP, 0.0
     s2 = _score(P, y, z, d, e, qmin, vlim)
-    if s2 <= s0:
+    if s2 < 0.0 or s2 <= s0:
         return NO_FLIP, 0.0
     s3 = _score(P, z, x, d, e, qmin, vlim)
-    if s3 <= s0:
+    if s3 < 0.0 or s3 <= s0:
         return NO_FLIP, 0.0
     NEWV = FW.NEWV
     NEWV[0] = x
@@ -340,7 +342,7 @@ def flip23(S, W, CT, B, FW, t, k, qfloor, vmax):
     code = _replace(S, W, CT, B, FW, 2, 3)
     if code != OK:
         return code, 0.0
-    return OK, min(s1, s2, s3) - s0
+    return OK, min(s1, s2, s3) - (s0 - gain_min)
 
 
 # --------------------------------------------------------------------------- edge removal
@@ -422,10 +424,11 @@ def _edge_ring(T, NB, t, a, b, RING):
 
 
 @njit(refcount=False)
-def remove_edge(S, W, CT, B, FW, t, a, b, qfloor, vmax):
+def remove_edge(S, W, CT, B, FW, t, a, b, qfloor, vmax, gain_min):
     """Remove edge (a, b) of inside tetrahedron t: the n tetrahedra around it (3 <= n <=
     MAX_RING) become the 2n - 4 of the best triangulation of its ring (module
-    docstring).  Returns (OK, n, gain in degrees), (NO_FLIP, n, 0) or (FULL, n, 0)."""
+    docstring) if that raises the smallest dihedral angle by more than gain_min
+    degrees.  Returns (OK, n, gain in degrees), (NO_FLIP, n, 0) or (FULL, n, 0)."""
     n, a, b = _ring_of(S, B, FW, t, a, b)
     if n == 0:
         return NO_FLIP, 0, 0.0
@@ -433,6 +436,8 @@ def remove_edge(S, W, CT, B, FW, t, a, b, qfloor, vmax):
     s0, q0, v0 = _old_measures(P, S.T, FW.OLD, n)
     qmin = min(qfloor, q0)
     vlim = max(vmax, v0) if vmax > 0.0 else np.inf
+    gain = s0
+    s0 = s0 + gain_min
     R = FW.R
     Q = FW.QDP
     K = FW.KDP
@@ -447,12 +452,14 @@ def remove_edge(S, W, CT, B, FW, t, a, b, qfloor, vmax):
             bk = -1
             for k in range(i + 1, j):
                 m = min(Q[i * 16 + k], Q[k * 16 + j])
-                if m <= best or m <= s0:
+                if m < 0.0 or m <= best or m <= s0:
                     continue
                 s = _score(P, a, R[i], R[k], R[j], qmin, vlim)
-                if s <= best or s <= s0:
+                if s < 0.0 or s <= best or s <= s0:
                     continue
                 s2 = _score(P, b, R[i], R[j], R[k], qmin, vlim)
+                if s2 < 0.0:
+                    continue
                 s = min(s, s2, m)
                 if s > best:
                     best = s
@@ -460,7 +467,7 @@ def remove_edge(S, W, CT, B, FW, t, a, b, qfloor, vmax):
             Q[i * 16 + j] = best
             K[i * 16 + j] = bk
     s1 = Q[n - 1]
-    if s1 <= s0:
+    if s1 < 0.0 or s1 <= s0:        # -1: no valid triangulation better than s0
         return NO_FLIP, n, 0.0
     # the triangles, from the chain stack
     STK = FW.STK
@@ -494,7 +501,7 @@ def remove_edge(S, W, CT, B, FW, t, a, b, qfloor, vmax):
     code = _replace(S, W, CT, B, FW, n, m)
     if code != OK:
         return code, n, 0.0
-    return OK, n, s1 - s0
+    return OK, n, s1 - gain
 
 
 # --------------------------------------------------------------------------- the pass
@@ -506,7 +513,7 @@ def _dmin(P, T, t):
 
 
 @njit(refcount=False)
-def flip_pass(S, W, CT, B, FW, LIST, n, start, target, qfloor, vmax, COUNTS):
+def flip_pass(S, W, CT, B, FW, LIST, n, start, target, qfloor, vmax, gain_min, COUNTS):
     """Try flips on the tetrahedra LIST[start:n] whose smallest dihedral angle is below
     target (degrees): the removal of each of its six edges, then the 2-3 flip of each
     of its four faces; the first improving one is taken.  The new tetrahedra still
@@ -534,7 +541,7 @@ def flip_pass(S, W, CT, B, FW, LIST, n, start, target, qfloor, vmax, COUNTS):
             ib = (e + 1) if e < 3 else (e - 1) if e < 5 else 3
             a = T[bt + ia]
             b = T[bt + ib]
-            code, m, gain = remove_edge(S, W, CT, B, FW, t, a, b, qfloor, vmax)
+            code, m, gain = remove_edge(S, W, CT, B, FW, t, a, b, qfloor, vmax, gain_min)
             if code == FULL:
                 return FULL, i, n
             if code == OK:
@@ -554,7 +561,7 @@ def flip_pass(S, W, CT, B, FW, LIST, n, start, target, qfloor, vmax, COUNTS):
                 break
         if not done:
             for k in range(4):
-                code, gain = flip23(S, W, CT, B, FW, t, k, qfloor, vmax)
+                code, gain = flip23(S, W, CT, B, FW, t, k, qfloor, vmax, gain_min)
                 if code == FULL:
                     return FULL, i, n
                 if code == OK:

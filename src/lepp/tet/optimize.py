@@ -306,7 +306,8 @@ def optimize(eng, imp, target=18.0, passes=6, n_random=8, qfloor=0.0, vmax=0.0,
             start = 0
             while True:
                 code, start, n = flip_pass(eng.S, eng.W, eng.CT, eng.B, FW, LIST, n, start,
-                                           target, float(qfloor), float(vmax), COUNTS)
+                                           target, float(qfloor), float(vmax), 0.0,
+                                           COUNTS)
                 if code != FULL:
                     break
                 eng._grow_tets(int(eng.CT[CT_SLOTS]) + 64)
