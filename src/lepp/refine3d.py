@@ -14,7 +14,6 @@ mesh stays conforming.  Optional sliver removal afterwards (tet/optimize.py).
 The Python driver owns the capacities and the queue; the kernels (tet/lepp.py,
 tet/improve.py, tet/optimize.py) work in place and return codes.
 """
-import heapq
 import sys
 import time
 
@@ -28,6 +27,7 @@ from .tet.mesh import (INF, FIRST, OUT, CT_SIZE, CT_SLOTS, CT_NEED, TetState, ne
                        grow_tets, grow_work)
 from .tet.delaunay import compact
 from .tet import improve as K
+from .tet import queue as Q
 
 Q_EDGES = np.array([0.05, 0.1, 0.2])            # trace classes of q (paper figure 13)
 D_EDGES = np.array([10.0, 20.0])                # trace classes of the smallest dihedral
@@ -169,27 +169,49 @@ def hull_facets(X, tets):
     key = _keys(F, len(X))
     u, inv, cnt = np.unique(key, return_inverse=True, return_counts=True)
     H = F[cnt[inv] == 1]
-    # union-find over hull edges between coplanar faces
-    parent = np.arange(len(H))
-
-    def find(i):
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-    edges = {}
-    for f, (a, b, c) in enumerate(H.tolist()):
-        for x, y, z in ((a, b, c), (b, c, a), (c, a, b)):
-            edges.setdefault((min(x, y), max(x, y)), []).append((f, z))
-    for (x, y), lst in edges.items():
-        if len(lst) != 2:
-            continue
-        (f, z), (g, w) = lst
-        a, b, c = H[f]
-        if orient3d(*X[a], *X[b], *X[c], *X[w]) == 0.0:
-            parent[find(f)] = find(g)
-    roots = np.array([find(i) for i in range(len(H))])
-    _, fid = np.unique(roots, return_inverse=True)
+    # the two faces at each hull edge (the hull is a closed surface), the vertex of the
+    # second one off the edge, and whether it lies in the plane of the first (exact;
+    # a float determinant far from zero settles most non-coplanar pairs)
+    m = len(H)
+    e0 = H.reshape(-1)
+    e1 = H[:, [1, 2, 0]].reshape(-1)
+    opp = H[:, [2, 0, 1]].reshape(-1)
+    ek = np.minimum(e0, e1) * len(X) + np.maximum(e0, e1)
+    order = np.argsort(ek, kind="stable")
+    es = ek[order]
+    first = np.flatnonzero((es[:-1] == es[1:]) &
+                           np.r_[True, es[1:-1] != es[:-2]] &
+                           np.r_[es[2:] != es[1:-1], True])
+    f = order[first] // 3
+    g = order[first + 1] // 3
+    w = opp[order[first + 1]]
+    A, B, C, D = X[H[f, 0]], X[H[f, 1]], X[H[f, 2]], X[w]
+    ad, bd, cd = A - D, B - D, C - D
+    det = np.einsum("ij,ij->i", ad, np.cross(bd, cd))
+    perm = np.einsum("ij,ij->i", np.abs(ad), np.abs(bd)[:, [1, 2, 0]] * np.abs(cd)[:, [2, 0, 1]] +
+                     np.abs(bd)[:, [2, 0, 1]] * np.abs(cd)[:, [1, 2, 0]])
+    maybe = np.flatnonzero(np.abs(det) <= 1e-12 * perm)
+    cop = np.zeros(len(f), bool)
+    Xl = X.tolist()
+    for i, (a, b, c), d in zip(maybe.tolist(), H[f[maybe]].tolist(), w[maybe].tolist()):
+        cop[i] = orient3d(*Xl[a], *Xl[b], *Xl[c], *Xl[d]) == 0.0
+    f, g = f[cop], g[cop]
+    # connected components: hook the larger root onto the smaller, then jump pointers
+    lab = np.arange(m)
+    while True:
+        lf, lg = lab[f], lab[g]
+        diff = lf != lg
+        if not diff.any():
+            break
+        lo = np.minimum(lf[diff], lg[diff])
+        np.minimum.at(lab, lf[diff], lo)
+        np.minimum.at(lab, lg[diff], lo)
+        while True:
+            nl = lab[lab]
+            if np.array_equal(nl, lab):
+                break
+            lab = nl
+    _, fid = np.unique(lab, return_inverse=True)
     return H, fid.astype(np.int64)
 
 
@@ -426,8 +448,7 @@ class _Improver:
         self.exempt = 0
         self.budget_hit = False
         self.stamp = 0
-        self.heap = []
-        self.seq = 0
+        self.heap = Q.new_heap(1 << 16)     # tet/queue.py: (key, seq) order, lazy deletion
         self.trace = []
         self.key = np.zeros(1024)
         self.given_up = set()
@@ -533,20 +554,15 @@ class _Improver:
         return low & hit
 
     def push(self, slots):
+        slots = np.ascontiguousarray(slots, np.int32)
         key = self._bad(slots)
-        T = self.eng.S.T
-        for s, k in zip(np.asarray(slots).tolist(), key.tolist()):
-            if k >= 0:
-                b = 4 * s
-                verts = (int(T[b]), int(T[b + 1]), int(T[b + 2]), int(T[b + 3]))
-                if verts in self.given_up:
-                    continue
-                self.seq += 1
-                heapq.heappush(self.heap, (k if self.ordered else self.seq, self.seq, s, verts))
+        while Q.push_bad(self.heap, self.eng.S.T, slots, key, len(slots),
+                         self.ordered) == FULL:
+            self.heap = Q.grow_heap(self.heap, int(self.heap.HN[0]) + len(slots))
 
     def alive(self, s, verts):
         S = self.eng.S
-        return S.ALIVE[s] == 1 and self.eng.tet_verts(s) == verts
+        return S.ALIVE[s] == 1 and tuple(S.T[4 * s:4 * s + 4].tolist()) == verts
 
     def count_bad(self):
         """(bad tetrahedra but those the input forbids to be good, of them those exempt
@@ -577,7 +593,7 @@ class _Improver:
     def record(self, phase):
         if self.bar is not None:
             self.bar.show(phase, self.eng.nv - FIRST,
-                          queued=len(self.heap) if phase == "improve" else None)
+                          queued=int(self.heap.HN[0]) if phase == "improve" else None)
         if self.tracing:
             s = self.scan()
             s["phase"] = phase
@@ -607,16 +623,20 @@ class _Improver:
         mid = (1 if self.midpoint_faces else 0) | (2 if self.keep_surface else 0)
         every = 1
         last = 0
-        while self.heap:
+        V = np.zeros(4, np.int32)
+        while self.heap.HN[0] > 0:
             if eng.nv >= max_v:
                 self.budget_hit = True
                 break
-            _, _, s, verts = heapq.heappop(self.heap)
-            if not self.alive(s, verts):
+            s = int(Q.pop_alive(self.heap, eng.S.T, eng.S.ALIVE, V))
+            if s < 0:
+                break
+            verts = tuple(V.tolist())
+            if self.given_up and verts in self.given_up:
                 continue
             self.targets += 1
             if self.bar is not None and not self.targets & 255:
-                self.bar.show("improve", eng.nv - FIRST, queued=len(self.heap))
+                self.bar.show("improve", eng.nv - FIRST, queued=int(self.heap.HN[0]))
             left = self.max_per_target
             while True:
                 if self.stamp > 2 ** 31 - 2 ** 20:
@@ -632,7 +652,7 @@ class _Improver:
                 left -= used
                 n = int(OUTT[0])
                 if n:
-                    self.push(OUTT[1:1 + n].copy())
+                    self.push(OUTT[1:1 + n])
                 if self.tracing and self.inserted - last >= every:
                     last = self.inserted
                     self.record("improve")
