@@ -10,7 +10,9 @@ is chosen so that TetGen's ``-pq1.414aV`` gives about --tets tetrahedra; lepp ru
 max_volume=V and min_dihedral.  Both are warm (a small run first).  Reported per run:
 vertices, tetrahedra, wall time, tetrahedra per second, q_min and its 1st percentile,
 smallest and largest dihedral angle, share of tetrahedra with a dihedral angle below
-10 degrees.  Writes benchmarks/results/tet_quality.json.
+10 degrees, lepp's time split (improvement, sliver removal) and its tetrahedra per second
+over TetGen's in the same run.  With --repeats N every timing is the median of N runs (the
+mesh is the same each time).  Writes benchmarks/results/tet_quality.json.
 """
 from __future__ import annotations
 
@@ -68,6 +70,7 @@ def main():
     ap.add_argument("--min-dihedral", type=float, default=15.0)
     ap.add_argument("--surface-area", type=float, default=None,
                     help="max triangle area of the surface mesh (default: from --tets)")
+    ap.add_argument("--repeats", type=int, default=1, help="timings: median of N runs")
     args = ap.parse_args()
     rows = []
     out = {"machine": H.machine_info(), "runs": []}
@@ -85,24 +88,37 @@ def main():
         P, F = box_surface(dims, area)
         nodes, elem, dt = run_tetgen(P, F, vol)
         vol *= len(elem) / args.tets
+        dts = [run_tetgen(P, F, vol)[2] for _ in range(args.repeats - 1)]
         nodes, elem, dt = run_tetgen(P, F, vol)
+        dt = float(np.median(dts + [dt]))
+        tg_rate = len(elem) / dt
         st = stats(nodes, elem)
         st.update(who="tetgen -pq1.414a", input=name, seconds=dt, volume_bound=vol,
                   tets_per_s=len(elem) / dt, surface_vertices=len(P))
         rows.append(st)
         for opt in (False, True):
-            m, dt = run_lepp(P, vol, args.min_dihedral, optimize=opt)
+            runs = [run_lepp(P, vol, args.min_dihedral, optimize=opt)
+                    for _ in range(args.repeats)]
+            m = runs[-1][0]
+            dt = float(np.median([r[1] for r in runs]))
+            t_opt = float(np.median([r[0].report.get("time_optimize", np.nan) for r in runs]))
             st = stats(m.points, m.tets)
             st.update(who=f"lepp min_dihedral {args.min_dihedral:g}" + ("" if opt else
                       ", optimize=False"), input=name, seconds=dt, volume_bound=vol,
                       tets_per_s=len(m.tets) / dt, surface_vertices=len(P),
-                      complete=bool(m.complete))
+                      complete=bool(m.complete), optimize_s=t_opt,
+                      vs_tetgen=len(m.tets) / dt / tg_rate,
+                      optimize_report={k: v for k, v in m.report.get("optimize", {}).items()
+                                       if k in ("passes", "moves")})
             rows.append(st)
         print(f"{name}: surface {len(P)} vertices, volume bound {vol:.3g}", flush=True)
-    head = ["input", "who", "vertices", "tets", "s", "tets/s", "q_min", "q 1%", "min dih",
-            "max dih", "< 10 deg", "complete"]
+    head = ["input", "who", "vertices", "tets", "s", "of it sliver removal", "tets/s",
+            "vs TetGen", "q_min", "q 1%", "min dih", "max dih", "< 10 deg", "complete"]
     table = [[r["input"], r["who"], r["vertices"], r["tetrahedra"], H.fmt(r["seconds"]),
-              f"{r['tets_per_s']:.0f}", H.fmt(r["q_min"]), H.fmt(r["q_p01"]),
+              H.fmt(r["optimize_s"]) if "optimize_s" in r else "-",
+              f"{r['tets_per_s']:.0f}",
+              f"{r['vs_tetgen']:.2f}x" if "vs_tetgen" in r else "-",
+              H.fmt(r["q_min"]), H.fmt(r["q_p01"]),
               f"{r['min_dihedral']:.2f}", f"{r['max_dihedral']:.1f}",
               f"{100 * r['below_10']:.3f}%", str(r.get("complete", "-"))] for r in rows]
     print(H.markdown_table(head, table))

@@ -322,6 +322,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     imp.counts(report)
     before = imp.scan()
     opt_report = None
+    t2 = time.perf_counter()
     if optimize and any_crit:
         from .tet import optimize as O
         oo = dict(qfloor=crit["min_q"], vmax=crit["max_vol"])
@@ -339,6 +340,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
                 opt_report["improved_again"] = n_bad - n_keep
     if own_bar:
         imp.bar.close()
+    report["time_optimize"] = time.perf_counter() - t2
     pts, T, nbr, faces, fmark = eng.result()
     report["time_total"] = time.perf_counter() - t0
     report["after_improvement"] = before
