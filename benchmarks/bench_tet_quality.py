@@ -74,9 +74,11 @@ def main():
     args = ap.parse_args()
     rows = []
     out = {"machine": H.machine_info(), "runs": []}
-    # warm-up (numba compilation, excluded)
+    # warm-up (numba compilation, excluded): big enough that the sliver removal flips
+    # and smooths (every kernel of the timed runs compiled here)
     P, F = box_surface((1, 1, 1), 0.05)
-    run_lepp(P, 0.01, args.min_dihedral)
+    for opt in (False, True):
+        run_lepp(P, 0.001, args.min_dihedral, optimize=opt)
     for name in args.inputs.split(","):
         dims = BOXES[name]
         volume = dims[0] * dims[1] * dims[2]

@@ -14,10 +14,11 @@ best of a few candidate positions -- the centroid of its link (Laplacian smoothi
 and random points in a ball of a fraction of its shortest edge, shrinking -- if that
 raises the smallest dihedral angle of its star.  A move is kept only if every
 tetrahedron of the star keeps a strictly positive volume by the exact orient3d, so no
-tetrahedron is ever flat or inverted; the topology does not change.  Boundary vertices
-and input vertices stay where they are (so the boundary is kept exactly and every
-input vertex is a vertex at its place); only interior Steiner points move.  After a move the mesh is a
-valid tetrahedralization but in general no longer Delaunay.
+tetrahedron is ever flat or inverted; a move does not change the topology.  Boundary
+vertices and input vertices stay where they are (so the boundary is kept exactly and
+every input vertex is a vertex at its place); only interior Steiner points move.  After
+a flip or a move the mesh is a valid tetrahedralization but in general no longer
+Delaunay.
 
     star of v: the tetrahedra with vertex v, found by a search across the faces that
     contain v, from VT[v]
