@@ -557,6 +557,16 @@ class _Improver:
 
     def push(self, slots):
         slots = np.ascontiguousarray(slots, np.int32)
+        if self.size is None:
+            # badness and push in one kernel call
+            if len(self.key) < len(slots):
+                self.key = np.zeros(2 * len(slots))
+            c = self.crit
+            while Q.push_bad_tets(self.heap, self.eng.S.P, self.eng.S.T, self.eng.B.IN,
+                                  slots, len(slots), c["min_q"], c["min_dih"], c["max_rho"],
+                                  c["max_vol"], self.key, self.ordered) == FULL:
+                self.heap = Q.grow_heap(self.heap, int(self.heap.HN[0]) + len(slots))
+            return
         key = self._bad(slots)
         while Q.push_bad(self.heap, self.eng.S.T, slots, key, len(slots),
                          self.ordered) == FULL:

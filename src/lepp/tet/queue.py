@@ -19,6 +19,7 @@ import numpy as np
 
 from .._jit import njit
 from .._codes import OK, FULL
+from .improve import badness
 
 
 class Heap(NamedTuple):
@@ -131,3 +132,14 @@ def pop_alive(H, T, ALIVE, OUTV):
         if live:
             return t
     return -1
+
+
+@njit(refcount=False)
+def push_bad_tets(H, P, T, IN, slots, n, min_q, min_dih, max_rho, max_vol, KEY, ordered):
+    """improve.badness of slots[:n] (KEY: room for n keys) and push_bad of the bad
+    ones, in one call (the driver's step after each target when no size function is
+    given).  Returns OK or FULL (nothing pushed: grow the heap, call again)."""
+    if H.HN[0] + n > H.HK.shape[0]:
+        return FULL
+    badness(P, T, IN, slots, n, min_q, min_dih, max_rho, max_vol, KEY)
+    return push_bad(H, T, slots, KEY, n, ordered)
