@@ -557,7 +557,7 @@ class _Improver:
 
     def push(self, slots):
         slots = np.ascontiguousarray(slots, np.int32)
-        if self.size is None:
+        if self.size is None and self.vbounds is None and self.exempt_geom is None:
             # badness and push in one kernel call
             if len(self.key) < len(slots):
                 self.key = np.zeros(2 * len(slots))

@@ -6,7 +6,8 @@ of the smoothing, tet/optimize.py), every new tetrahedron has positive volume by
 orient3d, and the volume and q limits of the caller hold.  No flip removes a subface or
 an edge with a subface around it (so never a subsegment): the boundary and the internal
 facets stay exactly as they are; every tetrahedron involved is inside (B.IN == 1), and so
-is every new one.  A flip strictly raises the smallest dihedral angle of the set it
+is every new one, with their IN label (1 + the volume class of refine3d, one region:
+no subface lies between them).  A flip strictly raises the smallest dihedral angle of the set it
 replaces, so the sorted list of all dihedral minima grows lexicographically with every
 flip and no sequence of flips cycles.
 
@@ -210,6 +211,7 @@ def _replace(S, W, CT, B, FW, nold, nnew):
         else:
             SL[i] = CT[CT_SLOTS]
             CT[CT_SLOTS] += 1
+    lab = B.IN[OLD[0]]       # the old ones are of one region: no subface between them
     for i in range(nnew, nold):
         t = OLD[i]
         S.ALIVE[t] = 0
@@ -223,7 +225,7 @@ def _replace(S, W, CT, B, FW, nold, nnew):
     for i in range(nnew):
         s = SL[i]
         S.ALIVE[s] = 1
-        B.IN[s] = 1
+        B.IN[s] = lab
         for k in range(4):
             T[4 * s + k] = NEWV[4 * i + k]
     for i in range(nnew):
@@ -288,7 +290,7 @@ def flip23(S, W, CT, B, FW, t, k, qfloor, vmax, gain_min):
         return NO_FLIP, 0.0
     g = S.NB[f]
     u = g >> 2
-    if B.IN[u] == 0:
+    if B.IN[u] != B.IN[t]:
         return NO_FLIP, 0.0
     d = T[f]
     e = T[g]
@@ -361,7 +363,7 @@ def _ring_of(S, B, FW, t, a, b):
     R = FW.R
     for i in range(n):
         u = RING[i]
-        if B.IN[u] == 0:
+        if B.IN[u] == 0 or B.IN[u] != B.IN[t]:
             return 0, a, b
         FW.OLD[i] = u
         bu = 4 * u
