@@ -546,7 +546,7 @@ def triangulate(vertices, segments=None, holes=None, *, regions=None, segment_ma
                 min_angle=None, max_area=None, size=None, max_aspect=None,
                 max_vertices=None, max_triangles=None, variant=None, point=None,
                 criterion=None, trace=None, progress=None, callback=None,
-                split_segments="all"):
+                split_segments="all", cleanup=None):
     """Constrained Delaunay triangulation of a planar straight-line graph, and its
     LEPP-Delaunay quality refinement (Rivara's algorithms) when a criterion is given.
 
@@ -637,8 +637,16 @@ def triangulate(vertices, segments=None, holes=None, *, regions=None, segment_ma
         (lies inside its diametral circle), is exempt (``report["exempt"]
         ["fixed_segment"]``, lepp.tri.criteria).  The area bound has no exemption.
 
+    cleanup : bool, optional
+        After refinement, remove the Steiner points whose removal keeps every criterion
+        (the hole of each is retriangulated by its constrained Delaunay triangulation;
+        input vertices, hole-ring and crossing points are never removed): fewer
+        vertices for the same guarantees (lepp.tri.thin; ``report["removed"]``,
+        ``report["cleanup_seconds"]``).  Default True; False gives the paper's
+        algorithms alone.  Not applied with `split_segments` other than "all".
+
     The options `max_vertices`, `max_triangles`, `variant`, `point`, `criterion`, `trace`
-    (True), `progress` (True) and `callback` steer the refinement only: given without a
+    (True), `progress` (True), `callback` and `cleanup` (True) steer the refinement only: given without a
     criterion they would do nothing, so that is an InputError naming them.
 
     Returns
@@ -738,7 +746,8 @@ def triangulate(vertices, segments=None, holes=None, *, regions=None, segment_ma
                                    max_aspect=max_aspect, regions=regions,
                                    variant=variant, point=point, criterion=criterion,
                                    max_vertices=max_vertices, max_triangles=max_triangles,
-                                   trace=trace, progress=progress, callback=callback)
+                                   trace=trace, progress=progress, callback=callback,
+                                   cleanup=cleanup)
     xy = _as_points(vertices)
     seeds, rings = _parse_holes(holes)
     s = input_scale(xy, rings)

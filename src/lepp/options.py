@@ -18,10 +18,13 @@ MAX_ANGLE = 34.0           # above this the algorithms are not expected to termi
 # the effective defaults of the options that triangulate() takes as None
 DEFAULTS = {"variant": "ordered", "point": "midpoint", "criterion": "angle",
             "max_vertices": None, "max_triangles": None, "trace": False,
-            "progress": False, "callback": None}
+            "progress": False, "callback": None, "cleanup": True}
 # options that only steer the refinement: rejected when no criterion asks for one
+# (cleanup: the vertex-removal pass after refinement, lepp.tri.thin; False is the
+# paper's algorithms alone)
 REFINEMENT_ONLY = ("variant", "point", "criterion", "max_vertices", "max_triangles",
-                   "trace", "progress", "callback")
+                   "trace", "progress", "callback", "cleanup")
+_OFF_OK = ("trace", "progress", "cleanup")   # False asks for nothing: accepted anyway
 _REFINEMENT_SET = frozenset(REFINEMENT_ONLY)
 _MIN = np.minimum.reduce
 _MAX = np.maximum.reduce
@@ -179,7 +182,7 @@ def resolve_options(*, min_angle, max_area, size, max_aspect, regions, **given):
     "not given".  Without a criterion (min_angle, max_aspect, max_area, size, or a
     regional area bound) they would do nothing: any of them given with a value that
     asks for something is an InputError naming them.  ``trace=False`` and
-    ``progress=False`` ask for nothing and are accepted.  `opts` maps every
+    ``progress=False`` and ``cleanup=False`` ask for nothing and are accepted.  `opts` maps every
     refinement-only option to its effective value (DEFAULTS for those not given)."""
     unknown = given.keys() - _REFINEMENT_SET
     if unknown:  # a programming error in the caller, not bad input
@@ -188,7 +191,7 @@ def resolve_options(*, min_angle, max_area, size, max_aspect, regions, **given):
               or max_aspect is not None or regional_areas(regions))
     if not refine:
         ignored = [k for k in REFINEMENT_ONLY if given.get(k) is not None
-                   and not (k in ("trace", "progress") and given[k] is False)]
+                   and not (k in _OFF_OK and given[k] is False)]
         if ignored:
             raise InputError(
                 f"{', '.join(ignored)} {'does' if len(ignored) == 1 else 'do'} nothing "
@@ -199,6 +202,8 @@ def resolve_options(*, min_angle, max_area, size, max_aspect, regions, **given):
     opts = {k: (DEFAULTS[k] if given.get(k) is None else given[k]) for k in REFINEMENT_ONLY}
     check_options(min_angle, max_area, opts["variant"], opts["point"], opts["criterion"],
                   opts["max_vertices"], opts["max_triangles"], max_aspect, size)
+    if not isinstance(opts["cleanup"], (bool, np.bool_)):
+        raise InputError(f"cleanup must be True or False, got {opts['cleanup']!r}")
     if opts["callback"] is not None and not callable(opts["callback"]):
         raise InputError(f"callback must be callable, got {opts['callback']!r}")
     return refine, opts

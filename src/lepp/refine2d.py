@@ -147,9 +147,11 @@ def check_split_segments(split_segments):
 def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=None,
                  max_triangles=None, variant="ordered", point="midpoint", criterion="angle",
                  max_aspect=None, trace=False, progress=False, callback=None,
-                 split_segments="all", checked=False):
+                 split_segments="all", cleanup=True, checked=False):
     """Run the paper's algorithms on the driver state of build_cdt (an Engine); return a
-    TriMesh.  ``checked=True``: the options were checked already (triangulate)."""
+    TriMesh.  ``cleanup``: then remove the Steiner vertices whose removal keeps every
+    criterion (tri/thin.py; not under split_segments).  ``checked=True``: the options
+    were checked already (triangulate)."""
     from .mesh2d import to_trimesh
 
     if not checked:
@@ -163,6 +165,7 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
     # the point rule code of lepp.choose_point: 0 midpoint, 1 centroid, 2 + theta off-centre
     centroid = float(_POINTS[point]) + (ex_rad if _POINTS[point] == 2 else 0.0)
     tracing = bool(trace)
+    n_v0 = st.n_v          # vertices before refinement: never removed by the cleanup
     st.start_refinement(tracing)
     areas = _region_areas(st, max_area)
     K.find_apexes(st.mesh, st.n_tri, math.radians(SHELL_ANGLE), ex_rad, st.APEX)
@@ -224,6 +227,9 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
     st.end_refinement()
     if bar is not None:
         bar(None)
+    removed, t_clean = 0, 0.0
+    if cleanup and B.keep == 0 and reason != "interrupted":
+        removed, t_clean = _cleanup(st, B, n_v0)
     # safety net: a constrained Lawson sweep over the whole mesh.  The incremental flips
     # normally leave nothing to do (final_flips = 0); a fuzz case after a stall did
     # (tests/regressions/refine_not_cdt_after_stall_scale_1e-11.json).
@@ -260,6 +266,8 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
                              if nex else [] for code, name in EXEMPT_CAUSES.items()},
         "targets_given_up": int(st.CT[K.N_GIVEN_UP]),
         "final_flips": int(final_flips),
+        "removed": int(removed),
+        "cleanup_seconds": t_clean,
         "seconds": time.perf_counter() - t_start,
     }
     if nbad == 0 and reason in ("budget", None):
@@ -281,6 +289,8 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
             rows = np.array(rows_all, dtype=np.float64).reshape(-1, 5)
         if st.v0 is None:  # nothing was refined
             _start_trace(st, e_deg)
+        if removed:        # one more row: the mesh after the cleanup
+            rows = np.vstack([rows, [[st.n_v, amin, h0, h1, h2]]])
         trace_out = {
             "vertices": np.concatenate([[st.v0 - SUPER], rows[:, 0] - SUPER]).astype(np.int64),
             "min_angle": np.concatenate([[st.amin0], rows[:, 1]]),
@@ -289,6 +299,24 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
         }
     return to_trimesh(st, complete=(nbad == 0 and reason is None), extra_report=rep,
                       trace=trace_out)
+
+
+def _cleanup(st, B, n_v0):
+    """The cleanup after refinement (tri/thin.py): remove Steiner vertices whose removal
+    keeps every criterion, then renumber the vertices.  Returns (removed, seconds)."""
+    from .tri import thin
+    t0 = time.perf_counter()
+    n_v = st.n_v
+    if n_v <= n_v0:
+        return 0, 0.0
+    S = thin.scratch(n_v)
+    removed, lost = thin.thin(st.mesh, st.marks, B, S, n_v0, n_v, thin.MAX_PASSES)
+    if removed:
+        st.n_v = int(thin.compact_vertices(st.mesh, st.marks, n_v0, n_v, st.n_tri,
+                                           np.empty(n_v, np.int32)))
+        st.CT[K.N_V] = st.n_v
+        st.CT[K.N_ALIVE] -= lost
+    return int(removed), time.perf_counter() - t0
 
 
 def _legalize_all(st):
