@@ -69,6 +69,54 @@ FROZEN = {
     'coastline8/30': '22a09d9a23994da7'
 }
 
+# the same meshes with the cleanup after refinement (lepp.tri.thin, on by default), frozen
+# after test_cleanup_meshes_pass_every_checker passed on them (branch thin)
+FROZEN_CLEANUP = {
+    'square40/ordered/midpoint': '50d7ca061cc0ffc4',
+    'square40/ordered/centroid': '01a8c6d46c959460',
+    'square40/non-ordered/midpoint': '1990cf18c773d03d',
+    'square40/non-ordered/centroid': 'd36a644c4140db61',
+    'square40/all-triangles/midpoint': 'dec3742786baf090',
+    'square40/all-triangles/centroid': 'd089dad850ab8e41',
+    'square400/ordered/midpoint': '3fc1c81957d908f1',
+    'square400/ordered/centroid': 'd94e79f4a7563708',
+    'square400/non-ordered/midpoint': '49919e1721d7a2f2',
+    'square400/non-ordered/centroid': '9c399b7fa787fef6',
+    'square400/all-triangles/midpoint': '5b5446219fcee5fd',
+    'square400/all-triangles/centroid': 'a766f5958efea0b2',
+    'A/ordered/midpoint': '578782bae380e6d6',
+    'A/ordered/centroid': '9418b410e5ac2809',
+    'A/non-ordered/midpoint': '08b8e902ece16a7c',
+    'A/non-ordered/centroid': '24798f0242a4fc08',
+    'A/all-triangles/midpoint': '5771fd9fbc82c70c',
+    'A/all-triangles/centroid': '268eb6194799979a',
+    'l_shape/ordered/midpoint': '66fb6fbd578b6e56',
+    'l_shape/ordered/centroid': '66fb6fbd578b6e56',
+    'l_shape/non-ordered/midpoint': '66fb6fbd578b6e56',
+    'l_shape/non-ordered/centroid': '66fb6fbd578b6e56',
+    'l_shape/all-triangles/midpoint': '66fb6fbd578b6e56',
+    'l_shape/all-triangles/centroid': '66fb6fbd578b6e56',
+    'plate/ordered/midpoint': 'd950c9d569a1f115',
+    'plate/ordered/centroid': '7e8e1ec2ecfc968a',
+    'plate/non-ordered/midpoint': 'b26f38e0a250b077',
+    'plate/non-ordered/centroid': '4e307ff8393a0e80',
+    'plate/all-triangles/midpoint': '390289b1ca0fdec5',
+    'plate/all-triangles/centroid': '0b2103f1c220240c',
+    'comb/ordered/midpoint': 'afe0d4d4be274fc0',
+    'comb/ordered/centroid': '8fa62e196a2f354e',
+    'comb/non-ordered/midpoint': 'be5131055712a84f',
+    'comb/non-ordered/centroid': '23456de787ebc82f',
+    'comb/all-triangles/midpoint': '4fec9209137e1b0a',
+    'comb/all-triangles/centroid': 'bec90e8545f0bd48',
+    'interior_edge/ordered/midpoint': '9449d7c2ae3c6d86',
+    'interior_edge/ordered/centroid': '9449d7c2ae3c6d86',
+    'interior_edge/non-ordered/midpoint': '84da44ee7a6d2520',
+    'interior_edge/non-ordered/centroid': '84da44ee7a6d2520',
+    'interior_edge/all-triangles/midpoint': '84da44ee7a6d2520',
+    'interior_edge/all-triangles/centroid': '84da44ee7a6d2520',
+    'coastline8/30': '162a14f2720e9804',
+}
+
 
 def digest(m):
     h = hashlib.sha256()
@@ -77,18 +125,21 @@ def digest(m):
     return h.hexdigest()[:16]
 
 
-def mesh_of(key):
+def mesh_of(key, cleanup=False):
+    """The mesh of a FROZEN key: the paper's algorithms alone (cleanup=False: the
+    refinement kernels' output, frozen before the cleanup existed), or with the cleanup
+    after refinement (FROZEN_CLEANUP)."""
     name, rest = key.split("/", 1)
     if name == "coastline8":
         d = examples.synthetic_coastline(8)
-        opts = {} if rest == "cdt" else {"min_angle": 30}
+        opts = {} if rest == "cdt" else {"min_angle": 30, "cleanup": cleanup}
         return lepp.triangulate(d["vertices"], d["segments"], **opts)
     d = examples.get(name)
     if rest == "cdt":
         return lepp.triangulate(d["vertices"], d.get("segments"), d.get("holes"))
     variant, point = rest.split("/")
     return lepp.triangulate(d["vertices"], d.get("segments"), d.get("holes"), min_angle=30,
-                            variant=variant, point=point)
+                            variant=variant, point=point, cleanup=cleanup)
 
 
 @pytest.fixture
@@ -105,6 +156,27 @@ def test_frozen_hashes(key):
 @pytest.mark.parametrize("key", sorted(FROZEN))
 def test_tiny_buffers_same_mesh(tiny, key):
     assert digest(mesh_of(key)) == FROZEN[key]
+
+
+@pytest.mark.parametrize("key", sorted(FROZEN_CLEANUP))
+def test_cleanup_meshes_pass_every_checker(key):
+    """The frozen meshes with the cleanup: first the independent checker (orientation,
+    conformity, input vertices, segments covered, constrained Delaunay, area, the angle
+    bound with the exemptions re-derived), then the hash."""
+    from conftest import assert_valid, pslg_of
+    m = mesh_of(key, cleanup=True)
+    name = key.split("/", 1)[0]
+    ex = examples.synthetic_coastline(8) if name == "coastline8" else examples.get(name)
+    assert m.report["stopped"] == "done" and m.complete
+    assert_valid(m, pslg_of(ex), refined=True, min_angle=30)
+    plain = mesh_of(key)
+    assert len(m.points) == len(plain.points) - m.report["removed"]
+    assert digest(m) == FROZEN_CLEANUP[key]
+
+
+@pytest.mark.parametrize("key", sorted(FROZEN_CLEANUP))
+def test_tiny_buffers_same_mesh_cleanup(tiny, key):
+    assert digest(mesh_of(key, cleanup=True)) == FROZEN_CLEANUP[key]
 
 
 def _soup(n, seed):

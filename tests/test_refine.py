@@ -102,7 +102,8 @@ def test_benchmark_matrix(name, e, variant, point):
         assert stats["min_angle"] >= e - 1e-9
     # refinement only adds points; the input ones keep their places
     assert len(mesh.points) >= len(ex["vertices"])
-    assert rep["inserted"] == len(mesh.points) - len(ex["vertices"])
+    # (the cleanup after refinement removed rep["removed"] of them again)
+    assert rep["inserted"] - rep["removed"] == len(mesh.points) - len(ex["vertices"])
 
 
 def test_known_stall_case_reports_what_happens():
@@ -326,7 +327,11 @@ def test_trace_consistent(variant, kw):
     v, a, b = tr["vertices"], tr["min_angle"], tr["bins"]
     assert v.ndim == 1 and len(v) >= 2 and a.shape == v.shape
     assert b.shape == (len(v), 3) and b.min() >= 0
-    assert np.all(np.diff(v) > 0)
+    # one row per insertion, then one after the cleanup when it removed vertices
+    removed = mesh.report["removed"]
+    assert np.all(np.diff(v[:-1] if removed else v) > 0)
+    if removed:
+        assert v[-1] == v[-2] - removed
     assert v[0] == len(ex["vertices"]) and v[-1] == len(mesh.points)
     assert a[-1] == pytest.approx(mesh.report["min_angle"], abs=1e-9)
     assert a[0] == pytest.approx(min_angles(refine(ex)).min(), abs=1e-9)
@@ -347,7 +352,8 @@ def test_trace_fallback_case():
     ex = examples.get("square400")
     mesh = refine(ex, min_angle=30, variant="all-triangles", trace=True)
     v = mesh.trace["vertices"]
-    assert np.all(np.diff(v) > 0) and v[-1] == len(mesh.points)
+    removed = mesh.report["removed"]   # the last row: after the cleanup, if it removed any
+    assert np.all(np.diff(v[:-1] if removed else v) > 0) and v[-1] == len(mesh.points)
     assert mesh.trace["min_angle"][-1] == pytest.approx(mesh.report["min_angle"], abs=1e-9)
 
 
@@ -359,7 +365,8 @@ def test_callback_called(variant):
     assert infos, "callback never called"
     for info in infos:
         assert {"vertices", "triangles", "queued", "inserted", "seconds"} <= set(info)
-        assert 0 < info["vertices"] <= len(mesh.points)
+        # (the callback reports refinement; the cleanup after it removes vertices)
+        assert 0 < info["vertices"] <= len(mesh.points) + mesh.report["removed"]
         assert 0 < info["triangles"] and info["seconds"] >= 0
     vs = [i["vertices"] for i in infos]
     assert vs == sorted(vs)
@@ -392,7 +399,7 @@ def test_callback_all_triangles_per_round():
     mesh = refine(examples.get("comb"), min_angle=30, variant="all-triangles",
                   callback=infos.append)
     assert len(infos) >= 2 and mesh.complete
-    assert infos[-1]["vertices"] <= len(mesh.points)
+    assert infos[-1]["vertices"] <= len(mesh.points) + mesh.report["removed"]
 
 
 def test_progress_does_not_break(capsys):

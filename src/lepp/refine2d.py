@@ -228,7 +228,9 @@ def refine_state(st, *, min_angle=None, max_area=None, size=None, max_vertices=N
     if bar is not None:
         bar(None)
     removed, t_clean = 0, 0.0
-    if cleanup and B.keep == 0 and reason != "interrupted":
+    # not after a budget (the mesh is the best for that budget, not a finished one) or
+    # Ctrl-C, nor under split_segments (tri/thin.py says why)
+    if cleanup and B.keep == 0 and reason not in ("budget", "interrupted"):
         removed, t_clean = _cleanup(st, B, n_v0)
     # safety net: a constrained Lawson sweep over the whole mesh.  The incremental flips
     # normally leave nothing to do (final_flips = 0); a fuzz case after a stall did
