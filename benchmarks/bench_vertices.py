@@ -1,12 +1,15 @@
 """Vertex counts of lepp's quality meshes against Triangle's on the development set.
 
     python benchmarks/bench_vertices.py [--angles 20 25 28 30] [--cases coast8 ...]
-        [--variants ordered ...] [--points midpoint ...] [--budget 20] [--check]
+        [--variants ordered ...] [--points midpoint ...] [--cleanup on off]
+        [--budget 20] [--check]
 
 For every input of benchmarks/devset.py and every angle e: Triangle's
 ``triangle.triangulate(d, 'pq<e>')`` and lepp's ``triangulate(..., min_angle=e,
 variant=v, point=p)`` for every variant and every point rule lepp accepts (the keys of
-``lepp.refine2d._POINTS``), in the same run.  Counted: the vertices used by the output
+``lepp.refine2d._POINTS``), with and without the cleanup after refinement
+(``cleanup=True``, the default, and ``cleanup=False``, the paper's algorithms alone;
+``--cleanup``), in the same run.  Counted: the vertices used by the output
 triangles (an input vertex inside a hole, which both keep in their vertex arrays, is not
 counted).  Reported: the ratio lepp / Triangle per input, the geometric mean per
 variant, point rule and angle, the worst single input with more than 100 boundary
@@ -18,7 +21,8 @@ vertices (input vertices on segments), and whether every run finished "done"
 its angles >= e, and every exemption is justified.
 
 Writes benchmarks/results/vertices.json (per run: counts, ratio, stop reason, smallest
-non-exempt angle, exempt counts, seconds).
+non-exempt angle, exempt counts, seconds, vertices removed by the cleanup and the
+seconds it took).
 """
 from __future__ import annotations
 
@@ -55,15 +59,17 @@ def run_triangle(d, e):
     return used_vertices(T["triangles"]), time.perf_counter() - t0
 
 
-def run_lepp(d, e, variant, point, budget, check):
+def run_lepp(d, e, variant, point, budget, check, cleanup=True):
     import lepp
     t0 = time.perf_counter()
     m = lepp.triangulate(d["vertices"], d["segments"], d["holes"] if len(d["holes"]) else None,
-                         min_angle=e, variant=variant, point=point, max_vertices=budget)
+                         min_angle=e, variant=variant, point=point, max_vertices=budget,
+                         cleanup=cleanup)
     sec = time.perf_counter() - t0
     rep = m.report
     row = {"vertices": used_vertices(m.triangles), "stopped": rep.get("stopped"),
            "complete": bool(m.complete), "seconds": sec,
+           "removed": rep.get("removed"), "cleanup_seconds": rep.get("cleanup_seconds"),
            "min_angle_non_exempt": rep.get("min_angle_non_exempt"),
            "exempt": rep.get("exempt"), "fallback": rep.get("fallback")}
     if check and rep.get("stopped") != "done":
@@ -86,27 +92,29 @@ def main(argv=None):
     ap.add_argument("--cases", nargs="+", default=None)
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS))
     ap.add_argument("--points", nargs="+", default=list(R._POINTS))
+    ap.add_argument("--cleanup", nargs="+", choices=("on", "off"), default=["off", "on"])
     ap.add_argument("--budget", type=float, default=20.0)
     ap.add_argument("--check", action="store_true")
     ap.add_argument("--out", default=str(H.RESULTS_DIR / "vertices.json"))
     args = ap.parse_args(argv)
     data = devset.inputs(args.cases)
-    combos = [(v, p) for v in args.variants for p in args.points]
+    combos = [(v, p, c == "on") for v in args.variants for p in args.points
+              for c in args.cleanup]
     rows = []
     t_start = time.perf_counter()
     for d in data:
         nb = devset.boundary_vertices(d)
         for e in args.angles:
             tv, tsec = run_triangle(d, e)
-            for v, p in combos:
-                r = run_lepp(d, e, v, p, int(args.budget * tv) + 100, args.check)
-                r.update(case=d["name"], angle=e, variant=v, point=p, triangle=tv,
+            for v, p, c in combos:
+                r = run_lepp(d, e, v, p, int(args.budget * tv) + 100, args.check, c)
+                r.update(case=d["name"], angle=e, variant=v, point=p, cleanup=c, triangle=tv,
                          triangle_seconds=tsec, boundary=nb, ratio=r["vertices"] / tv)
                 rows.append(r)
             print(f"  {d['name']:22s} e={e:g}: Triangle {tv}, " +
-                  ", ".join(f"{v[:3]}/{p[:3]} {r['ratio']:.3f}" + ("" if r["stopped"] == "done"
-                                                               else f" ({r['stopped']})")
-                            for (v, p), r in zip(combos, rows[-len(combos):])),
+                  ", ".join(f"{_label(v, p, c)} {r['ratio']:.3f}" +
+                            ("" if r["stopped"] == "done" else f" ({r['stopped']})")
+                            for (v, p, c), r in zip(combos, rows[-len(combos):])),
                   file=sys.stderr, flush=True)
     total = time.perf_counter() - t_start
     print(tables(rows, combos, args.angles))
@@ -129,18 +137,23 @@ def _git():
         return None
 
 
+def _label(v, p, c):
+    return f"{v[:3]}/{p[:3]}" + ("+clean" if c else "")
+
+
 def tables(rows, combos, angles):
     md = []
     cases = list(dict.fromkeys(r["case"] for r in rows))
-    by = {(r["case"], r["angle"], r["variant"], r["point"]): r for r in rows}
+    by = {(r["case"], r["angle"], r["variant"], r["point"], r.get("cleanup", False)): r
+          for r in rows}
     md.append("### Summary: geometric mean of lepp / Triangle vertices; worst input with "
-              "> 100 boundary vertices; runs not done\n")
-    md.append("| variant | point | " + " | ".join(f"e={e:g}" for e in angles) + " |")
-    md.append("|---|---|" + "---|" * len(angles))
-    for v, p in combos:
+              "> 100 boundary vertices; runs not done; cleanup's share of the lepp time\n")
+    md.append("| variant | point | cleanup | " + " | ".join(f"e={e:g}" for e in angles) + " |")
+    md.append("|---|---|---|" + "---|" * len(angles))
+    for v, p, cl in combos:
         cells = []
         for e in angles:
-            rs = [by[(c, e, v, p)] for c in cases if (c, e, v, p) in by]
+            rs = [by[(c, e, v, p, cl)] for c in cases if (c, e, v, p, cl) in by]
             gm = math.exp(sum(math.log(r["ratio"]) for r in rs) / len(rs))
             big = [r for r in rs if r["boundary"] > 100]
             worst = max(big, key=lambda r: r["ratio"]) if big else None
@@ -152,21 +165,26 @@ def tables(rows, combos, angles):
             cell += f"; {'all done' if nd == 0 else f'{nd} not done'}"
             if bad:
                 cell += f"; {bad} failed check"
+            if cl:
+                tc = sum(r.get("cleanup_seconds") or 0.0 for r in rs)
+                tt = sum(r["seconds"] for r in rs)
+                cell += f"; cleanup {100 * tc / tt:.0f}% of {tt:.2f} s"
             cells.append(cell)
-        md.append(f"| {v} | {p} | " + " | ".join(cells) + " |")
+        md.append(f"| {v} | {p} | {'on' if cl else 'off'} | " + " | ".join(cells) + " |")
     md.append("")
     for e in angles:
         md.append(f"### e = {e:g}: lepp / Triangle vertices per input\n")
         md.append("| input | boundary | Triangle | " +
-                  " | ".join(f"{v[:3]}/{p}" for v, p in combos) + " |")
+                  " | ".join(_label(v, p, cl) for v, p, cl in combos) + " |")
         md.append("|---|---|---|" + "---|" * len(combos))
         for c in cases:
-            r0 = next((by[(c, e, v, p)] for v, p in combos if (c, e, v, p) in by), None)
+            r0 = next((by[(c, e, v, p, cl)] for v, p, cl in combos if (c, e, v, p, cl) in by),
+                      None)
             if r0 is None:
                 continue
             cells = []
-            for v, p in combos:
-                r = by.get((c, e, v, p))
+            for v, p, cl in combos:
+                r = by.get((c, e, v, p, cl))
                 s = f"{r['ratio']:.3f}"
                 if r["stopped"] != "done":
                     s += f" ({r['stopped'].split(':')[0]})"
