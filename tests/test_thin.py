@@ -130,8 +130,10 @@ def test_each_removal_examples(name, point):
 
 def test_area_bound_kept():
     d = examples.get("square40")
-    st, n_v0, B = _refined_state(d, 20, max_area=0.004)
-    assert _remove_one_by_one(st, n_v0, B, 20, convex=True, area_bound=0.004) > 0
+    assert input_scale(np.asarray(d["vertices"], float)) == 0   # engine units = input's
+    st, n_v0, B = _refined_state(d, 20, max_area=0.01)
+    # (the exact local test of every edge: Delaunay too, the domain being convex)
+    assert _remove_one_by_one(st, n_v0, B, 20, convex=False, area_bound=0.01) > 0
 
 
 def test_segment_vertices_are_removed():

@@ -27,8 +27,8 @@ is never touched):
 
 **Retriangulation** of a polygon q_0..q_{m-1} (counter-clockwise) by Delaunay ears:
 repeatedly cut an ear (q_{i-1}, q_i, q_{i+1}) that is strictly convex (exact orient2d)
-and whose circumcircle holds no other vertex of the polygon strictly inside (exact
-incircle).  Such an ear holds no other vertex, so its diagonal lies inside the polygon,
+and whose circumcircle holds no other vertex of the polygon inside or on it (exact
+incircle; on it: see ``_outer_delaunay``).  Such an ear holds no other vertex, so its diagonal lies inside the polygon,
 and its diagonal is locally Delaunay; every triangle of the hole's constrained Delaunay
 triangulation passes the test, so for the hole of a vertex of a constrained Delaunay
 triangulation an ear always exists.  O(m^3) predicates, m <= MAX_DEG + 1.  Then the
@@ -186,11 +186,36 @@ def _load(M, S, lo, hi, k, closing, o, s):
     return m
 
 
+@njit(refcount=False, inline="always")
+def _hopeless(P, APEX, a, b, c, B, amax):
+    """The triangle (a, b, c) fails a criterion for sure: bad by shape with no corner at
+    an apex of a small input angle (where alone criteria.exempt_shape can exempt it), or
+    above the area bound amax.  The same arithmetic as criteria.tri_quality on the same
+    corner order, so it never rejects what badness would accept: a quick test before the
+    new triangles are written and judged by badness itself."""
+    l0 = (P[b, 0] - P[a, 0]) ** 2 + (P[b, 1] - P[a, 1]) ** 2
+    l1 = (P[c, 0] - P[b, 0]) ** 2 + (P[c, 1] - P[b, 1]) ** 2
+    l2 = (P[a, 0] - P[c, 0]) ** 2 + (P[a, 1] - P[c, 1]) ** 2
+    area2 = (P[b, 0] - P[a, 0]) * (P[c, 1] - P[a, 1]) - (P[b, 1] - P[a, 1]) * (P[c, 0] - P[a, 0])
+    if 0.5 * area2 > amax:
+        return True
+    if APEX[a] == 2 or APEX[b] == 2 or APEX[c] == 2:
+        return False
+    if l0 <= l1 and l0 <= l2:
+        s2 = area2 * area2 / (l1 * l2)
+    elif l1 <= l2:
+        s2 = area2 * area2 / (l0 * l2)
+    else:
+        s2 = area2 * area2 / (l0 * l1)
+    lmax = max(l0, max(l1, l2))
+    return s2 < B.s2b or lmax / area2 > B.aspb
+
+
 @njit(refcount=False)
-def _clip(P, S, o, m, r0):
+def _clip(P, S, o, m, r0, APEX, B, amax):
     """Delaunay ears of the polygon S.Q[o .. o + m - 1] into S.NT / S.NS from triangle r0
     on (m - 2 triangles; edge sources: polygon edge j, or -1 for a diagonal).  Returns
-    False when no ear is found."""
+    False when no ear is found, or when an ear is ``_hopeless`` (area bound amax)."""
     Q = S.Q
     IX = S.IX
     SR = S.SR
@@ -214,9 +239,9 @@ def _clip(P, S, o, m, r0):
                 d = Q[o + j]
                 if d == a or d == b or d == c:
                     continue
-                if incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
-                            P[d, 0], P[d, 1]) > 0.0:
-                    ok = False
+                if not (incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
+                                 P[d, 0], P[d, 1]) < 0.0):
+                    ok = False     # inside, or on the circle (see _outer_delaunay)
                     break
             if ok:
                 found = p
@@ -225,6 +250,8 @@ def _clip(P, S, o, m, r0):
             return False
         pm = (found + n - 1) % n
         pp = (found + 1) % n
+        if _hopeless(P, APEX, Q[IX[pm]], Q[IX[found]], Q[IX[pp]], B, amax):
+            return False
         NT[3 * r] = Q[IX[pm]]
         NT[3 * r + 1] = Q[IX[found]]
         NT[3 * r + 2] = Q[IX[pp]]
@@ -240,7 +267,8 @@ def _clip(P, S, o, m, r0):
     a = Q[IX[0]]
     b = Q[IX[1]]
     c = Q[IX[2]]
-    if not (orient2d(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1]) > 0.0):
+    if not (orient2d(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1]) > 0.0) or \
+            _hopeless(P, APEX, a, b, c, B, amax):
         return False
     NT[3 * r] = a
     NT[3 * r + 1] = b
@@ -251,10 +279,24 @@ def _clip(P, S, o, m, r0):
     return True
 
 
+@njit(refcount=False, inline="always")
+def _amax(K, S, s, n):
+    """The smallest area bound of the old slots S.QS[s .. s + n - 1]."""
+    a = np.inf
+    for i in range(n):
+        a = min(a, K.AMAX[S.QS[s + i]])
+    return a
+
+
 @njit(refcount=False)
 def _outer_delaunay(M, S, o, m, r0):
-    """Every free polygon edge of the new triangles r0 .. r0 + m - 3 is locally Delaunay
-    against the vertex across it (the diagonals are: the ears' circles are empty)."""
+    """Every free polygon edge of the new triangles r0 .. r0 + m - 3 is strictly locally
+    Delaunay against the vertex across it (the diagonals are: the ears' circles are
+    empty).  Strictly, here and in the ears: with four cocircular points the Delaunay
+    triangulation is not unique, and a hole retriangulated by another choice than the
+    one an incremental build makes would give a mesh that rebuilding its points does not
+    reproduce (lepp.compat.triangle's 'r' without a criterion keeps the given mesh only
+    when it does); such a vertex stays."""
     P = M.P
     V = M.V
     NT = S.NT
@@ -270,8 +312,8 @@ def _outer_delaunay(M, S, o, m, r0):
             b = NT[3 * r + 1]
             c = NT[3 * r + 2]
             d = V[prv(h)]
-            if incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
-                        P[d, 0], P[d, 1]) > 0.0:
+            if not (incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
+                             P[d, 0], P[d, 1]) < 0.0):
                 return False
     return True
 
@@ -432,7 +474,8 @@ def try_remove(M, K, B, S, v):
         if k < 3:
             return 0
         m = _load(M, S, 0, k, k, -1, 0, 0)
-        if not _clip(P, S, 0, m, 0) or not _outer_delaunay(M, S, 0, m, 0):
+        if not _clip(P, S, 0, m, 0, K.APEX, B, _amax(K, S, 0, k)) or \
+                not _outer_delaunay(M, S, 0, m, 0):
             return 0
         _save(M, K, S, k)
         _write(M, K, S, 0, m, 0, k, 0, False)
@@ -453,7 +496,8 @@ def try_remove(M, K, B, S, v):
         if c <= 0 and orient2d(P[a, 0], P[a, 1], P[v, 0], P[v, 1], P[b, 0], P[b, 1]) != 0.0:
             return 0
         m = _load(M, S, 0, k, k, max(c, 0), 0, 0)
-        if not _left_of_closing(P, S, 0, m) or not _clip(P, S, 0, m, 0) or \
+        if not _left_of_closing(P, S, 0, m) or \
+                not _clip(P, S, 0, m, 0, K.APEX, B, _amax(K, S, 0, k)) or \
                 not _outer_delaunay(M, S, 0, m, 0):
             return 0
         _save(M, K, S, k)
@@ -474,7 +518,8 @@ def try_remove(M, K, B, S, v):
         m2 = _load(M, S, i2, i1 + k, k, c, L, m1 - 1)
         if not _left_of_closing(P, S, 0, m1) or not _left_of_closing(P, S, L, m2):
             return 0
-        if not _clip(P, S, 0, m1, 0) or not _clip(P, S, L, m2, m1 - 2):
+        if not _clip(P, S, 0, m1, 0, K.APEX, B, _amax(K, S, 0, m1 - 1)) or \
+                not _clip(P, S, L, m2, m1 - 2, K.APEX, B, _amax(K, S, m1 - 1, m2 - 1)):
             return 0
         if not _outer_delaunay(M, S, 0, m1, 0) or not _outer_delaunay(M, S, L, m2, m1 - 2):
             return 0
