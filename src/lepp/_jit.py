@@ -171,7 +171,8 @@ COLD_CPU_SECONDS = 30   # CPU time of the quick start's cold first mesh in one p
 HELPER_GROUPS = {
     "refine": ["lepp.tri.refine.find_apexes", "lepp.tri.refine.fill_queue",
                "lepp.tri.refine.refine_kernel", "lepp.tri.delaunay.legalize_all",
-               "lepp.tri.refine.scan_bad", "lepp.tri.refine.quality_summary"],
+               "lepp.tri.refine.scan_bad", "lepp.tri.refine.quality_summary",
+               "lepp.tri.thin.thin", "lepp.tri.thin.compact_vertices"],
 }
 _state = {"noticed": False, "decided": False, "procs": [], "started": 0}
 _lock = threading.RLock()   # first calls from several threads: one notice, one helper;
