@@ -114,7 +114,7 @@ FROZEN_CLEANUP = {
     'interior_edge/non-ordered/centroid': '84da44ee7a6d2520',
     'interior_edge/all-triangles/midpoint': '84da44ee7a6d2520',
     'interior_edge/all-triangles/centroid': '84da44ee7a6d2520',
-    'coastline8/30': '670f0cdbf14e0cb0',
+    'coastline8/30': 'b070b4888d0e2173',
 }
 
 

@@ -114,10 +114,12 @@ def test_budget_never_exceeded_and_exact_budget_complete():
     """max_triangles was exceeded by one; a budget equal to the unbounded count was
     reported incomplete."""
     g = examples.get("square400")
-    full = lepp.triangulate(g["vertices"], g["segments"], min_angle=30)
+    # the budget bounds the refinement: its exact boundary is that of the paper's
+    # algorithm alone (the cleanup after it, lepp.tri.thin, would lower the count)
+    full = lepp.triangulate(g["vertices"], g["segments"], min_angle=30, cleanup=False)
     for mt in (661, 1000, len(full.triangles) - 1):
         m = lepp.triangulate(g["vertices"], g["segments"], min_angle=30, max_triangles=mt)
         assert len(m.triangles) <= mt and not m.complete and m.report["stopped"] == "budget"
-    m = lepp.triangulate(g["vertices"], g["segments"], min_angle=30,
+    m = lepp.triangulate(g["vertices"], g["segments"], min_angle=30, cleanup=False,
                          max_triangles=len(full.triangles))
     assert m.complete and len(m.triangles) == len(full.triangles)

@@ -2,9 +2,9 @@
 
 The paper's point rule (the midpoint of the terminal edge) leaves more vertices than the
 criteria need, mostly near short boundary segments.  ``thin`` takes the refined mesh and
-tries, vertex by vertex, to remove a Steiner vertex v (an input vertex, a hole-ring or
-crossing vertex -- everything that existed before refinement, ids below ``n_v0`` --
-is never touched):
+tries, vertex by vertex, to remove a Steiner vertex v (input vertices, hole-ring and
+crossing vertices -- everything that existed before refinement, ids below ``n_v0`` --
+are never touched):
 
 - **interior** v (no constrained edge at v): the triangles around v form a polygon, the
   link of v (star-shaped from v, at most MAX_DEG vertices); it is retriangulated by its
@@ -31,7 +31,9 @@ and whose circumcircle holds no other vertex of the polygon inside or on it (exa
 incircle; on it: see ``_outer_delaunay``).  Such an ear holds no other vertex, so its diagonal lies inside the polygon,
 and its diagonal is locally Delaunay; every triangle of the hole's constrained Delaunay
 triangulation passes the test, so for the hole of a vertex of a constrained Delaunay
-triangulation an ear always exists.  O(m^3) predicates, m <= MAX_DEG + 1.  Then the
+triangulation without four cocircular vertices an ear always exists (with them the
+vertex stays: see ``_outer_delaunay``).  A quick necessary test (``_hopeless``) rejects
+an ear that the criteria reject for sure before anything is written.  O(m^3) predicates, m <= MAX_DEG + 1.  Then the
 edges of the hole's polygon are tested against the vertices across them (a free edge
 must stay locally Delaunay); if one fails, or no ear is found, v stays.  When every free
 edge of the new triangles is locally Delaunay and every other edge is untouched, the mesh
@@ -44,7 +46,8 @@ of its side, and judged by the engine's own ``criteria.badness``: if any is bad 
 aspect, area), except a shape-bad one exempt because of an input angle that no mesh can
 fix (``EXEMPT_INPUT_ANGLE``), the old triangles are restored and v stays.  Removal never
 changes another triangle, so nothing else can become bad (the apex_shell and
-input_angle exemptions depend on the triangle alone; the fixed_segment exemption of
+input_angle exemptions depend on the triangle alone, up to the rounding of a merged
+segment's direction at its end; the fixed_segment exemption of
 ``split_segments`` depends on a neighbourhood, so the driver does not clean up under
 split_segments).
 
@@ -61,7 +64,7 @@ from .._jit import njit
 from .._codes import NONE
 from ..predicates import orient2d, incircle
 from .mesh import nxt, prv, turn_ccw, turn_cw
-from .criteria import badness, EXEMPT_INPUT_ANGLE
+from .criteria import badness, EXEMPT_NONE, EXEMPT_INPUT_ANGLE
 
 MAX_DEG = 16       # vertices of higher degree are not tried (work bound)
 MAX_PASSES = 4     # passes over the Steiner vertices
@@ -424,23 +427,13 @@ def _write(M, K, S, o, m, s, nold, r0, side):
 
 @njit(refcount=False)
 def _good(M, K, S, s, n_new, B):
-    """No new triangle in the slots S.QS[s .. s + n_new - 1] is bad, except a shape-bad
-    one exempt at an input angle that no mesh can fix (still within its area bound)."""
-    P = M.P
-    V = M.V
+    """No new triangle in the slots S.QS[s .. s + n_new - 1] is bad, nor exempt but for a
+    shape-bad one at an input angle that no mesh can fix (badness says bad above its area
+    bound whatever the exemption; an apex_shell exemption, which another mesh might fix,
+    is refused)."""
     for r in range(n_new):
-        t = S.QS[s + r]
-        bad, key, ex = badness(M, K, t, B)
-        if not bad:
-            continue
-        if ex != EXEMPT_INPUT_ANGLE:
-            return False
-        a = V[3 * t]
-        b = V[3 * t + 1]
-        c = V[3 * t + 2]
-        area2 = (P[b, 0] - P[a, 0]) * (P[c, 1] - P[a, 1]) - \
-            (P[b, 1] - P[a, 1]) * (P[c, 0] - P[a, 0])
-        if 0.5 * area2 > K.AMAX[t]:
+        bad, key, ex = badness(M, K, S.QS[s + r], B)
+        if bad or (ex != EXEMPT_NONE and ex != EXEMPT_INPUT_ANGLE):
             return False
     return True
 
