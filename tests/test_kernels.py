@@ -69,6 +69,54 @@ FROZEN = {
     'coastline8/30': '22a09d9a23994da7'
 }
 
+# the same meshes with the cleanup after refinement (lepp.tri.thin, on by default), frozen
+# after test_cleanup_meshes_pass_every_checker passed on them (branch thin)
+FROZEN_CLEANUP = {
+    'square40/ordered/midpoint': 'f5d0be4a2888ea73',
+    'square40/ordered/centroid': 'c4896172b531ec89',
+    'square40/non-ordered/midpoint': 'f709a6043f553fbc',
+    'square40/non-ordered/centroid': 'd82d12a6550b7b3b',
+    'square40/all-triangles/midpoint': 'dec3742786baf090',
+    'square40/all-triangles/centroid': '45cf175c126032df',
+    'square400/ordered/midpoint': 'b37b4db7e07ff0bd',
+    'square400/ordered/centroid': 'bc857fcce068170e',
+    'square400/non-ordered/midpoint': '9afa8e5e506c1b2c',
+    'square400/non-ordered/centroid': '709d8d0152e73d13',
+    'square400/all-triangles/midpoint': 'f3077ec20d5fd54f',
+    'square400/all-triangles/centroid': 'a3fe7e217ed13369',
+    'A/ordered/midpoint': 'c4bf3e1bf4c535cf',
+    'A/ordered/centroid': '9418b410e5ac2809',
+    'A/non-ordered/midpoint': '64daab7201242a2f',
+    'A/non-ordered/centroid': '24798f0242a4fc08',
+    'A/all-triangles/midpoint': 'dec5b5e4e41ba4cc',
+    'A/all-triangles/centroid': '268eb6194799979a',
+    'l_shape/ordered/midpoint': '66fb6fbd578b6e56',
+    'l_shape/ordered/centroid': '66fb6fbd578b6e56',
+    'l_shape/non-ordered/midpoint': '66fb6fbd578b6e56',
+    'l_shape/non-ordered/centroid': '66fb6fbd578b6e56',
+    'l_shape/all-triangles/midpoint': '66fb6fbd578b6e56',
+    'l_shape/all-triangles/centroid': '66fb6fbd578b6e56',
+    'plate/ordered/midpoint': '6c87eb329712e1af',
+    'plate/ordered/centroid': 'e8146fbb01ab9bf3',
+    'plate/non-ordered/midpoint': '80118e87b9c27013',
+    'plate/non-ordered/centroid': '33dfc4a92fb58cdc',
+    'plate/all-triangles/midpoint': 'cf663b91ac6cee26',
+    'plate/all-triangles/centroid': '63b0ac9b26f0761c',
+    'comb/ordered/midpoint': '9f706e31a1b77b34',
+    'comb/ordered/centroid': 'a91fc92e0f700f92',
+    'comb/non-ordered/midpoint': 'dc430b18e363d28f',
+    'comb/non-ordered/centroid': '8273e39a528e80a1',
+    'comb/all-triangles/midpoint': '10f6bd282134bd49',
+    'comb/all-triangles/centroid': '267de6cbf793fab0',
+    'interior_edge/ordered/midpoint': '9449d7c2ae3c6d86',
+    'interior_edge/ordered/centroid': '9449d7c2ae3c6d86',
+    'interior_edge/non-ordered/midpoint': '84da44ee7a6d2520',
+    'interior_edge/non-ordered/centroid': '84da44ee7a6d2520',
+    'interior_edge/all-triangles/midpoint': '84da44ee7a6d2520',
+    'interior_edge/all-triangles/centroid': '84da44ee7a6d2520',
+    'coastline8/30': 'b070b4888d0e2173',
+}
+
 
 def digest(m):
     h = hashlib.sha256()
@@ -77,18 +125,21 @@ def digest(m):
     return h.hexdigest()[:16]
 
 
-def mesh_of(key):
+def mesh_of(key, cleanup=False):
+    """The mesh of a FROZEN key: the paper's algorithms alone (cleanup=False: the
+    refinement kernels' output, frozen before the cleanup existed), or with the cleanup
+    after refinement (FROZEN_CLEANUP)."""
     name, rest = key.split("/", 1)
     if name == "coastline8":
         d = examples.synthetic_coastline(8)
-        opts = {} if rest == "cdt" else {"min_angle": 30}
+        opts = {} if rest == "cdt" else {"min_angle": 30, "cleanup": cleanup}
         return lepp.triangulate(d["vertices"], d["segments"], **opts)
     d = examples.get(name)
     if rest == "cdt":
         return lepp.triangulate(d["vertices"], d.get("segments"), d.get("holes"))
     variant, point = rest.split("/")
     return lepp.triangulate(d["vertices"], d.get("segments"), d.get("holes"), min_angle=30,
-                            variant=variant, point=point)
+                            variant=variant, point=point, cleanup=cleanup)
 
 
 @pytest.fixture
@@ -105,6 +156,27 @@ def test_frozen_hashes(key):
 @pytest.mark.parametrize("key", sorted(FROZEN))
 def test_tiny_buffers_same_mesh(tiny, key):
     assert digest(mesh_of(key)) == FROZEN[key]
+
+
+@pytest.mark.parametrize("key", sorted(FROZEN_CLEANUP))
+def test_cleanup_meshes_pass_every_checker(key):
+    """The frozen meshes with the cleanup: first the independent checker (orientation,
+    conformity, input vertices, segments covered, constrained Delaunay, area, the angle
+    bound with the exemptions re-derived), then the hash."""
+    from conftest import assert_valid, pslg_of
+    m = mesh_of(key, cleanup=True)
+    name = key.split("/", 1)[0]
+    ex = examples.synthetic_coastline(8) if name == "coastline8" else examples.get(name)
+    assert m.report["stopped"] == "done" and m.complete
+    assert_valid(m, pslg_of(ex), refined=True, min_angle=30)
+    plain = mesh_of(key)
+    assert len(m.points) == len(plain.points) - m.report["removed"]
+    assert digest(m) == FROZEN_CLEANUP[key]
+
+
+@pytest.mark.parametrize("key", sorted(FROZEN_CLEANUP))
+def test_tiny_buffers_same_mesh_cleanup(tiny, key):
+    assert digest(mesh_of(key, cleanup=True)) == FROZEN_CLEANUP[key]
 
 
 def _soup(n, seed):
