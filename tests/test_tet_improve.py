@@ -36,9 +36,9 @@ def cylinder_points(n=16, h=1.0, rings=4):
     return np.vstack(pts + [[[0, 0, 0], [0, 0, h]]])
 
 
-def _check(X, m, convex=True):
+def _check(X, m, convex=True, delaunay=True):
     return check_tetmesh(m.points, m.tets, m.neighbors, m.faces, input_points=X,
-                         convex=convex)
+                         convex=convex, delaunay=delaunay)
 
 
 def _facet_areas(m):
@@ -70,8 +70,10 @@ def test_paper_spheroid_target():
     m0 = lepp.tetrahedralize(X)
     assert tet_q(m0.points, m0.tets).min() < 0.01       # the boundary slivers
     m = improve_tets(m0.points, m0.tets, min_quality=0.098, optimize=False)
-    # a hull edge's midpoint is rounded to a hair off the edge: not exactly convex
-    _check(X, m, convex=False)
+    # a hull edge's midpoint is rounded to a hair off the edge: not exactly convex; the
+    # exact facet cavity of such a point (tet/improve.exact_cavity) never crosses a
+    # subface, so the mesh near it is valid but not exactly Delaunay
+    _check(X, m, convex=False, delaunay=False)
     assert m.complete
     assert tet_q(m.points, m.tets).min() >= 0.098
     assert len(m.points) <= 130
@@ -106,7 +108,7 @@ def test_dihedral_and_volume_criteria_and_trace():
     m0 = lepp.tetrahedralize(X)
     m = improve_tets(m0.points, m0.tets, min_dihedral=12.0, max_volume=0.01,
                      optimize=False, trace=True, max_vertices=5000)
-    _check(X, m, convex=False)      # curved: crease midpoints are rounded
+    _check(X, m, convex=False, delaunay=False)   # curved: crease midpoints are rounded
     hull = lepp.tetrahedralize(X).volumes().sum()
     assert abs(m.volumes().sum() - hull) < 1e-12 * hull
     if m.complete:

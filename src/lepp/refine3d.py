@@ -189,6 +189,13 @@ def hull_facets(X, tets):
     return H, fid.astype(np.int64)
 
 
+def _domain_volume(X, tets, inside):
+    p = X[tets]
+    v = np.einsum("ij,ij->i", p[:, 1] - p[:, 0],
+                  np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 0])) / 6.0
+    return float(np.abs(v[np.asarray(inside, bool)]).sum())
+
+
 def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
                  facet_markers=None, *, min_quality=None, min_dihedral=None,
                  max_radius_edge=None, max_volume=None, size=None, max_vertices=None,
@@ -210,7 +217,9 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     Criteria (a tetrahedron is bad if any holds; None: off): min_quality (q = 6 sqrt(2)
     V / L_max^3 below it), min_dihedral (degrees), max_radius_edge, max_volume, size
     (callable (m, 3) centroids -> (m,) longest-edge bound).  max_vertices: the budget
-    (total vertices).  variant "ordered" (worst q first, a heap) or "non-ordered" (a
+    (total vertices; default with criteria: 64 per input point plus twice the domain
+    volume over max_volume, so that an input whose angles forbid the criteria ends).
+    variant "ordered" (worst q first, a heap) or "non-ordered" (a
     queue).  optimize: sliver removal afterwards (tet/optimize.py; the improvement's
     result is then no longer Delaunay).  trace: history of both phases.
 
@@ -259,6 +268,12 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
                 max_rho=float(max_radius_edge or 0.0), max_vol=float(max_volume or 0.0))
     any_crit = any(v > 0 for v in crit.values()) or size is not None
     budget = int(max_vertices) if max_vertices is not None else None
+    if budget is None and any_crit:
+        # where the input forbids the criteria (input dihedral or facet angles below
+        # them) the refinement would go on for ever near the sharp feature: a default
+        # budget of 64 vertices per input point (plus room for the volume bound)
+        budget = 64 * len(X) + int(min(2 ** 30, 2 * _domain_volume(X, tets, inside) /
+                                       crit["max_vol"])) if crit["max_vol"] > 0 else 64 * len(X)
     imp = _Improver(eng, crit, size, variant, budget, subface_point, max_per_target, trace)
     if any_crit:
         imp.run()

@@ -39,6 +39,7 @@ from .._codes import (OK, FULL, FAILED, NEED_WORK, DUPLICATE, ENCROACHED, DEGENE
 from .mesh import (INF, CT_SLOTS, CT_FREE, CT_LAST, CT_INSERTED, CT_CAVITY, CT_NEED,
                    CT_NEED_HASH, CT_STAMP, inf_slot)
 from .delaunay import locate, locate_scan
+from ..predicates import orient2d, incircle
 from .geometry import conflict, vol6
 from .topology import fill_cavity
 from .lepp import edge_ring, lepp_terminal
@@ -300,6 +301,672 @@ def _unmark_cav(MK, CAV, ncav):
         MK[CAV[i]] = 0
 
 
+# --------------------------------------------------------------------------- exact facet cavity
+# A boundary point (kinds FACET, SEGMENT) is rounded off its facet or edge, so its
+# cavity is decided combinatorially instead of by the floating diametral tests: the 2D
+# cavity C2 in each facet around p grows by the exact incircle test in the facet's
+# projection (the coordinate of the facet normal's dominant axis dropped: the projected
+# coordinates are the floats themselves, so orient2d / incircle on them are exact), the
+# 3D cavity holds the tetrahedra on both sides of C2 and grows by the conflict test
+# without ever crossing a subface, and a cavity that would give a new tetrahedron without
+# positive volume (exact orient3d) or a new tetrahedron on a subface of p's own facet is
+# shrunk, never refused, until it is star-shaped from p; only when a tetrahedron p must
+# be in (around the edge p splits, or of the subface p is put in) has to go is the point
+# refused (DEGENERATE).  C2 entries, in B.RX while the cavity is decided (4 ints each):
+# face index (one side), facet id, projection axis, flags (1: in C2, 2: required).
+C2_ALIVE = 1
+C2_REQ = 2
+# W.MK values while the exact cavity is decided
+MK_IN = 1          # in the cavity
+MK_REQ = 3         # in the cavity, required
+MK_OUT = 4         # was in the cavity, removed again
+MK_SEEN = 5        # reached (connectivity search), MK_IN before
+MK_SEEN_REQ = 6    # reached, MK_REQ before
+
+
+@njit(refcount=False)
+def normal_axis(P, a, b, c):
+    """The axis of the largest component of the normal of triangle (a, b, c)."""
+    ux = P[b, 0] - P[a, 0]
+    uy = P[b, 1] - P[a, 1]
+    uz = P[b, 2] - P[a, 2]
+    vx = P[c, 0] - P[a, 0]
+    vy = P[c, 1] - P[a, 1]
+    vz = P[c, 2] - P[a, 2]
+    nx = abs(uy * vz - uz * vy)
+    ny = abs(uz * vx - ux * vz)
+    nz = abs(ux * vy - uy * vx)
+    if nx >= ny and nx >= nz:
+        return 0
+    if ny >= nz:
+        return 1
+    return 2
+
+
+@njit(refcount=False, inline="always")
+def orient_proj(P, ax, a, b, c):
+    """Exact orient2d of vertices a, b, c projected along axis ax."""
+    i = 1 if ax == 0 else 0
+    j = 1 if ax == 2 else 2
+    return orient2d(P[a, i], P[a, j], P[b, i], P[b, j], P[c, i], P[c, j])
+
+
+@njit(refcount=False)
+def in_circle_proj(P, ax, a, b, c, d):
+    """d strictly inside the circle through a, b, c (any orientation), projected along
+    axis ax (exact)."""
+    i = 1 if ax == 0 else 0
+    j = 1 if ax == 2 else 2
+    o = orient2d(P[a, i], P[a, j], P[b, i], P[b, j], P[c, i], P[c, j])
+    s = incircle(P[a, i], P[a, j], P[b, i], P[b, j], P[c, i], P[c, j], P[d, i], P[d, j])
+    return (o > 0.0 and s > 0.0) or (o < 0.0 and s < 0.0)
+
+
+@njit(refcount=False)
+def in_triangle_proj(P, ax, a, b, c, d):
+    """d strictly inside triangle (a, b, c) projected along axis ax (exact)."""
+    o = orient_proj(P, ax, a, b, c)
+    if o == 0.0:
+        return False
+    o1 = orient_proj(P, ax, a, b, d)
+    o2 = orient_proj(P, ax, b, c, d)
+    o3 = orient_proj(P, ax, c, a, d)
+    if o > 0.0:
+        return o1 > 0.0 and o2 > 0.0 and o3 > 0.0
+    return o1 < 0.0 and o2 < 0.0 and o3 < 0.0
+
+
+@njit(refcount=False, inline="always")
+def _fv(T, f, i):
+    """Vertex i (0..2) of face f."""
+    return T[4 * (f >> 2) + ((f & 3) + 1 + i) % 4]
+
+
+@njit(refcount=False)
+def _facet_nbr(T, NB, FM, RING, c, u, v, m, f):
+    """The other subface around edge (u, v) of tetrahedron c when the edge lies inside
+    facet m (exactly two subfaces around it, both of m, one of them face f): its face
+    index; -1 when the edge is a subsegment; -2 when RING is too small."""
+    n = edge_ring(T, NB, c, u, v, RING)
+    if n < 0:
+        return -2
+    ns = 0
+    other = -1
+    for i in range(n):
+        t = RING[i]
+        bt = 4 * t
+        w = RING[(i + 1) % n]
+        for k in range(4):
+            x = T[bt + k]
+            if x == u or x == v:
+                continue
+            g = bt + k
+            if (NB[g] >> 2) != w:
+                continue
+            mm = FM[g]
+            if mm == 0:
+                continue
+            ns += 1
+            if mm != m + 1:
+                return -1
+            if g != f and NB[g] != f:
+                other = g
+    if ns != 2:
+        return -1
+    return other
+
+
+@njit(refcount=False)
+def _c2_find(C2, nc2, f, g):
+    """The live C2 entry of face f (or its twin g), or -1."""
+    for j in range(nc2):
+        if C2[4 * j + 3] & C2_ALIVE and (C2[4 * j] == f or C2[4 * j] == g):
+            return j
+    return -1
+
+
+@njit(refcount=False)
+def _c2_has_edge(T, C2, nc2, j0, m, u, v):
+    """A live C2 entry other than j0, of facet m, has the edge (u, v)."""
+    for j in range(nc2):
+        if j == j0 or C2[4 * j + 1] != m or not (C2[4 * j + 3] & C2_ALIVE):
+            continue
+        f = C2[4 * j]
+        hu = False
+        hv = False
+        for i in range(3):
+            x = _fv(T, f, i)
+            if x == u:
+                hu = True
+            elif x == v:
+                hv = True
+        if hu and hv:
+            return True
+    return False
+
+
+@njit(refcount=False)
+def _remove_tet(T, NB, FM, MK, C2, nc2, STK, c):
+    """Take tetrahedron c out of the exact cavity, with every C2 subface it is behind and
+    the tetrahedron on the other side of those.  False if a required tetrahedron or
+    subface would have to go."""
+    top = 0
+    STK[top] = c
+    top += 1
+    while top > 0:
+        top -= 1
+        t = STK[top]
+        mt = MK[t]
+        if mt == MK_REQ:
+            return False
+        if mt != MK_IN:
+            continue
+        MK[t] = MK_OUT
+        for k in range(4):
+            f = 4 * t + k
+            if FM[f] == 0:
+                continue
+            j = _c2_find(C2, nc2, f, NB[f])
+            if j < 0:
+                continue
+            if C2[4 * j + 3] & C2_REQ:
+                return False
+            C2[4 * j + 3] = 0
+            if top == STK.shape[0]:
+                return False
+            STK[top] = NB[f] >> 2
+            top += 1
+    return True
+
+
+@njit(refcount=False, inline="always")
+def _incav(m):
+    return m == MK_IN or m == MK_REQ
+
+
+@njit(refcount=False)
+def _hadd(HK, HV, HS, stamp, key):
+    """Count key in the hash (stamped entries); returns the new count, -1 if full."""
+    mask = HK.shape[0] - 1
+    h = (key * 2654435761) & mask
+    for _ in range(HK.shape[0]):
+        if HS[h] != stamp:
+            HS[h] = stamp
+            HK[h] = key
+            HV[h] = 1
+            return 1
+        if HK[h] == key:
+            HV[h] += 1
+            return HV[h]
+        h = (h + 1) & mask
+    return -1
+
+
+@njit(refcount=False)
+def _hget(HK, HV, HS, stamp, key):
+    mask = HK.shape[0] - 1
+    h = (key * 2654435761) & mask
+    for _ in range(HK.shape[0]):
+        if HS[h] != stamp:
+            return 0
+        if HK[h] == key:
+            return HV[h]
+        h = (h + 1) & mask
+    return 0
+
+
+@njit(refcount=False, inline="always")
+def _ekey(u, v):
+    return (np.int64(min(u, v)) << 31) | np.int64(max(u, v))
+
+
+@njit(refcount=False)
+def _unmark_all(MK, CAV, ncav):
+    for i in range(ncav):
+        MK[CAV[i]] = 0
+
+
+@njit(refcount=False)
+def exact_cavity(S, W, CT, B, p, nreq, t_edge, ea, eb, fface, nal):
+    """The cavity of boundary point p decided exactly and combinatorially (see above):
+    required tetrahedra B.STK[:nreq] (all taken), the 2D cavity in the allowed facets
+    B.AL[:nal] from the subfaces around edge (ea, eb) of tetrahedron t_edge (if ea >= 0)
+    or from subface fface (if >= 0), shrunk until every new tetrahedron is positive.
+    Into W.CAV[:ncav] and the boundary faces W.BV / BK / BO[:nbf] as dig_forced; marks
+    cleared on return.  Returns (ncav, nbf, code): OK, NEED_WORK, DEGENERATE (a required
+    tetrahedron or subface would go, a vertex would be swallowed or the cavity's
+    boundary is not a surface) or FAILED."""
+    P = S.P
+    ID = S.ID
+    T = S.T
+    NB = S.NB
+    MK = W.MK
+    CAV = W.CAV
+    BV = W.BV
+    BK = W.BK
+    BO = W.BO
+    FM = B.FM
+    AL = B.AL
+    C2 = B.RX
+    STK = B.STK
+    RING = B.RING
+    capc = CAV.shape[0]
+    capq = C2.shape[0] // 4
+    # the required tetrahedra
+    ncav = 0
+    for i in range(nreq):
+        u = STK[i]
+        if MK[u] != 0:
+            continue
+        if ncav == capc:
+            CT[CT_NEED] = 2 * capc
+            _unmark_all(MK, CAV, ncav)
+            return ncav, 0, NEED_WORK
+        MK[u] = MK_REQ
+        CAV[ncav] = u
+        ncav += 1
+    # the seed subfaces of C2: around the edge, or the subface
+    nc2 = 0
+    if nal > 0 and ea >= 0:
+        n = edge_ring(T, NB, t_edge, ea, eb, RING)
+        if n < 0:
+            _unmark_all(MK, CAV, ncav)
+            return ncav, 0, FAILED
+        for i in range(n):
+            t = RING[i]
+            bt = 4 * t
+            w = RING[(i + 1) % n]
+            for k in range(4):
+                x = T[bt + k]
+                if x == ea or x == eb:
+                    continue
+                g = bt + k
+                if (NB[g] >> 2) != w or FM[g] == 0 or not _allowed(AL, nal, FM[g] - 1):
+                    continue
+                if nc2 == capq:
+                    CT[CT_NEED] = 2 * capc
+                    _unmark_all(MK, CAV, ncav)
+                    return ncav, 0, NEED_WORK
+                C2[4 * nc2] = g
+                C2[4 * nc2 + 1] = FM[g] - 1
+                C2[4 * nc2 + 2] = normal_axis(P, _fv(T, g, 0), _fv(T, g, 1), _fv(T, g, 2))
+                C2[4 * nc2 + 3] = C2_ALIVE | C2_REQ
+                nc2 += 1
+    if nal > 0 and fface >= 0:
+        C2[0] = fface
+        C2[1] = FM[fface] - 1
+        C2[2] = normal_axis(P, _fv(T, fface, 0), _fv(T, fface, 1), _fv(T, fface, 2))
+        C2[3] = C2_ALIVE | C2_REQ
+        nc2 = 1
+    # C2 grows across facet edges (not subsegments, not the edge p splits) to the
+    # subfaces whose circumcircle holds p, exactly in the facet's projection
+    i = 0
+    while i < nc2:
+        f = C2[4 * i]
+        m = C2[4 * i + 1]
+        ax = C2[4 * i + 2]
+        i += 1
+        c = f >> 2
+        for e in range(3):
+            u = _fv(T, f, e)
+            v = _fv(T, f, (e + 1) % 3)
+            if (u == ea and v == eb) or (u == eb and v == ea):
+                continue
+            g = _facet_nbr(T, NB, FM, RING, c, u, v, m, f)
+            if g == -2:
+                _unmark_all(MK, CAV, ncav)
+                return ncav, 0, FAILED
+            if g < 0 or _c2_find(C2, nc2, g, NB[g]) >= 0:
+                continue
+            if not in_circle_proj(P, ax, _fv(T, g, 0), _fv(T, g, 1), _fv(T, g, 2), p):
+                continue
+            if nc2 == capq:
+                CT[CT_NEED] = 2 * capc
+                _unmark_all(MK, CAV, ncav)
+                return ncav, 0, NEED_WORK
+            C2[4 * nc2] = g
+            C2[4 * nc2 + 1] = m
+            C2[4 * nc2 + 2] = ax
+            C2[4 * nc2 + 3] = C2_ALIVE
+            nc2 += 1
+    # the tetrahedra on both sides of C2, then the conflict growth never crossing a subface
+    for j in range(nc2):
+        f = C2[4 * j]
+        for s in range(2):
+            u = (f >> 2) if s == 0 else (NB[f] >> 2)
+            if MK[u] != 0:
+                continue
+            if ncav == capc:
+                CT[CT_NEED] = 2 * capc
+                _unmark_all(MK, CAV, ncav)
+                return ncav, 0, NEED_WORK
+            MK[u] = MK_IN
+            CAV[ncav] = u
+            ncav += 1
+    i = 0
+    while i < ncav:
+        t = CAV[i]
+        i += 1
+        for k in range(4):
+            f = 4 * t + k
+            if FM[f] != 0:
+                continue
+            u = NB[f] >> 2
+            if MK[u] != 0:
+                continue
+            if conflict(P, ID, T, NB, u, p):
+                if ncav == capc:
+                    CT[CT_NEED] = 2 * capc
+                    _unmark_all(MK, CAV, ncav)
+                    return ncav, 0, NEED_WORK
+                MK[u] = MK_IN
+                CAV[ncav] = u
+                ncav += 1
+    if ncav > STK.shape[0]:
+        _unmark_all(MK, CAV, ncav)
+        return ncav, 0, FAILED
+    # repair to a fixed point.  Each round removes a tetrahedron that is not required,
+    # or adds a required one (a required tetrahedron with a bad face takes its
+    # neighbour across that face: the cavity must grow there), so it ends.
+    degenerate = 0
+    for _ in range(4 * capc + 16):
+        changed = False
+        for i in range(ncav):
+            c = CAV[i]
+            if not _incav(MK[c]):
+                continue
+            bc = 4 * c
+            for k in range(4):
+                f = bc + k
+                g = NB[f]
+                u = g >> 2
+                m = FM[f]
+                bad = 0
+                if m != 0:
+                    inc2 = _c2_find(C2, nc2, f, g) >= 0
+                    if _incav(MK[u]):
+                        if inc2:
+                            continue
+                        bad = 1       # a subface not in C2 with the cavity on both sides
+                    elif _allowed(AL, nal, m - 1):
+                        bad = 2       # a new tetrahedron on a subface of p's own facet
+                elif _incav(MK[u]):
+                    continue
+                if bad == 0:
+                    x0 = p if k == 0 else T[bc]
+                    x1 = p if k == 1 else T[bc + 1]
+                    x2 = p if k == 2 else T[bc + 2]
+                    x3 = p if k == 3 else T[bc + 3]
+                    if (x0 != INF and x1 != INF and x2 != INF and x3 != INF and
+                            vol6(P, x0, x1, x2, x3) <= 0.0):
+                        bad = 3
+                if bad == 0:
+                    continue
+                changed = True
+                victim = c
+                if bad == 1 and MK[c] == MK_REQ:
+                    victim = u
+                if MK[victim] != MK_REQ:
+                    if not _remove_tet(T, NB, FM, MK, C2, nc2, STK, victim):
+                        degenerate = 1
+                elif m != 0:
+                    # a required tetrahedron on a subface that p cannot see (p is on
+                    # its plane, or beyond it): p encroaches that subface, which is
+                    # split instead
+                    B.ENC[0] = 1
+                    B.ENC[1] = _fv(T, f, 0)
+                    B.ENC[2] = _fv(T, f, 1)
+                    B.ENC[3] = _fv(T, f, 2)
+                    B.ENC[4] = f
+                    _unmark_all(MK, CAV, ncav)
+                    return ncav, 0, ENCROACHED
+                else:
+                    # grow: the neighbour across the face becomes required
+                    if ncav == capc:
+                        CT[CT_NEED] = 2 * capc
+                        _unmark_all(MK, CAV, ncav)
+                        return ncav, 0, NEED_WORK
+                    if MK[u] == 0:
+                        CAV[ncav] = u
+                        ncav += 1
+                    MK[u] = MK_REQ
+                break
+            if degenerate:
+                break
+        if degenerate:
+            break
+        # C2 star-shaped from p in 2D: p strictly inside every boundary edge of C2
+        for j in range(nc2):
+            if not (C2[4 * j + 3] & C2_ALIVE):
+                continue
+            f = C2[4 * j]
+            m = C2[4 * j + 1]
+            ax = C2[4 * j + 2]
+            for e in range(3):
+                u = _fv(T, f, e)
+                v = _fv(T, f, (e + 1) % 3)
+                w = _fv(T, f, (e + 2) % 3)
+                if (u == ea and v == eb) or (u == eb and v == ea):
+                    continue
+                if _c2_has_edge(T, C2, nc2, j, m, u, v):
+                    continue
+                o1 = orient_proj(P, ax, u, v, w)
+                o2 = orient_proj(P, ax, u, v, p)
+                if (o1 > 0.0 and o2 > 0.0) or (o1 < 0.0 and o2 < 0.0):
+                    continue
+                changed = True
+                if C2[4 * j + 3] & C2_REQ:
+                    degenerate = 3
+                    break
+                C2[4 * j + 3] = 0
+                if not (_remove_tet(T, NB, FM, MK, C2, nc2, STK, f >> 2) and
+                        _remove_tet(T, NB, FM, MK, C2, nc2, STK, NB[f] >> 2)):
+                    degenerate = 4
+                break
+            if degenerate:
+                break
+        if degenerate:
+            break
+        if changed:
+            # keep the part connected to the first required tetrahedron (across faces
+            # that are not subfaces, or are subfaces of C2)
+            s0 = CAV[0]
+            MK[s0] = MK_SEEN_REQ
+            STK[0] = s0
+            qh = 0
+            qt = 1
+            while qh < qt:
+                t = STK[qh]
+                qh += 1
+                for k in range(4):
+                    f = 4 * t + k
+                    u = NB[f] >> 2
+                    mu = MK[u]
+                    if not _incav(mu):
+                        continue
+                    if FM[f] != 0 and _c2_find(C2, nc2, f, NB[f]) < 0:
+                        continue
+                    MK[u] = MK_SEEN if mu == MK_IN else MK_SEEN_REQ
+                    if qt == STK.shape[0]:
+                        degenerate = 5
+                        break
+                    STK[qt] = u
+                    qt += 1
+            for i in range(ncav):
+                c = CAV[i]
+                mc = MK[c]
+                if mc == MK_SEEN:
+                    MK[c] = MK_IN
+                elif mc == MK_SEEN_REQ:
+                    MK[c] = MK_REQ
+                elif mc == MK_IN:
+                    MK[c] = MK_OUT
+                elif mc == MK_REQ:
+                    degenerate = 5
+            for j in range(nc2):
+                if C2[4 * j + 3] & C2_ALIVE:
+                    f = C2[4 * j]
+                    if not (_incav(MK[f >> 2]) and _incav(MK[NB[f] >> 2])):
+                        if C2[4 * j + 3] & C2_REQ:
+                            degenerate = 5
+                        C2[4 * j + 3] = 0
+            if degenerate:
+                break
+            continue
+        # no vertex swallowed: every vertex of the cavity on its boundary
+        nbf = 0
+        for i in range(ncav):
+            c = CAV[i]
+            if not _incav(MK[c]):
+                continue
+            for k in range(4):
+                if not _incav(MK[NB[4 * c + k] >> 2]):
+                    nbf += 1
+        if 6 * nbf + 64 > W.HK.shape[0]:
+            CT[CT_NEED_HASH] = 6 * nbf + 64
+            _unmark_all(MK, CAV, ncav)
+            return ncav, nbf, NEED_WORK
+        CT[CT_STAMP] += 1
+        st = CT[CT_STAMP]
+        for i in range(ncav):
+            c = CAV[i]
+            if not _incav(MK[c]):
+                continue
+            bc = 4 * c
+            for k in range(4):
+                if _incav(MK[NB[bc + k] >> 2]):
+                    continue
+                for q in range(4):
+                    if q != k:
+                        _hadd(W.HK, W.HV, W.HS, st, np.int64(T[bc + q]))
+        swallowed = -1
+        for i in range(ncav):
+            c = CAV[i]
+            if not _incav(MK[c]):
+                continue
+            for q in range(4):
+                v = T[4 * c + q]
+                if v != INF and _hget(W.HK, W.HV, W.HS, st, np.int64(v)) == 0:
+                    swallowed = v
+        if swallowed >= 0:
+            took = False
+            for i in range(ncav):
+                c = CAV[i]
+                if MK[c] != MK_IN:
+                    continue
+                for q in range(4):
+                    if T[4 * c + q] == swallowed:
+                        if not _remove_tet(T, NB, FM, MK, C2, nc2, STK, c):
+                            degenerate = 6
+                        took = True
+                        break
+                if degenerate:
+                    break
+            if not took:
+                degenerate = 6
+            if degenerate:
+                break
+            continue
+        # the boundary a closed surface: every boundary edge in exactly two faces
+        CT[CT_STAMP] += 1
+        st = CT[CT_STAMP]
+        for i in range(ncav):
+            c = CAV[i]
+            if not _incav(MK[c]):
+                continue
+            bc = 4 * c
+            for k in range(4):
+                if _incav(MK[NB[bc + k] >> 2]):
+                    continue
+                for q in range(4):
+                    for r in range(q + 1, 4):
+                        if q != k and r != k:
+                            _hadd(W.HK, W.HV, W.HS, st, _ekey(T[bc + q], T[bc + r]))
+        bx = -1
+        by = -1
+        for i in range(ncav):
+            c = CAV[i]
+            if not _incav(MK[c]) or bx >= 0:
+                continue
+            bc = 4 * c
+            for k in range(4):
+                if _incav(MK[NB[bc + k] >> 2]):
+                    continue
+                for q in range(4):
+                    for r in range(q + 1, 4):
+                        if q != k and r != k and bx < 0:
+                            if _hget(W.HK, W.HV, W.HS, st, _ekey(T[bc + q], T[bc + r])) != 2:
+                                bx = T[bc + q]
+                                by = T[bc + r]
+        if bx < 0:
+            break
+        # a pinched edge: the removable tetrahedra around it go
+        took = False
+        for i in range(ncav):
+            c = CAV[i]
+            if MK[c] != MK_IN:
+                continue
+            hx = False
+            hy = False
+            for q in range(4):
+                if T[4 * c + q] == bx:
+                    hx = True
+                elif T[4 * c + q] == by:
+                    hy = True
+            if hx and hy:
+                if not _remove_tet(T, NB, FM, MK, C2, nc2, STK, c):
+                    degenerate = 7
+                    break
+                took = True
+        if not took:
+            degenerate = 7
+        if degenerate:
+            break
+    else:
+        degenerate = 8
+    if degenerate:
+        B.ENC[7] = degenerate
+        _unmark_all(MK, CAV, ncav)
+        return ncav, 0, DEGENERATE
+    # compact the cavity, boundary faces as dig_forced
+    j = 0
+    for i in range(ncav):
+        c = CAV[i]
+        if _incav(MK[c]):
+            CAV[j] = c
+            j += 1
+        else:
+            MK[c] = 0
+    ncav = j
+    capb = BK.shape[0]
+    nbf = 0
+    for i in range(ncav):
+        c = CAV[i]
+        bc = 4 * c
+        for k in range(4):
+            f = NB[bc + k]
+            if _incav(MK[f >> 2]):
+                continue
+            if nbf == capb:
+                CT[CT_NEED] = 2 * capb
+                _unmark_all(MK, CAV, ncav)
+                return ncav, nbf, NEED_WORK
+            q = 4 * nbf
+            for x in range(4):
+                BV[q + x] = T[bc + x]
+            BV[q + k] = p
+            BK[nbf] = k
+            BO[nbf] = f
+            nbf += 1
+    _unmark_all(MK, CAV, ncav)
+    # a fresh stamp for fill_cavity's edge hash (the checks above used the table)
+    CT[CT_STAMP] += 1
+    if 3 * nbf > W.HK.shape[0]:
+        CT[CT_NEED_HASH] = 3 * nbf
+        return ncav, nbf, NEED_WORK
+    return ncav, nbf, OK
+
+
 @njit(refcount=False)
 def insert_vertex(S, W, CT, B, p, t_start, kind, ea, eb, fac, fface, check_encroach, force):
     """Insert vertex p (coordinates in S.P[p], S.ID[p] set) by Bowyer-Watson, keeping the
@@ -349,8 +1016,10 @@ def insert_vertex(S, W, CT, B, p, t_start, kind, ea, eb, fac, fface, check_encro
                 B.ENC[1] = v
                 return DUPLICATE
     SEED = B.STK
-    nseed = 1
-    SEED[0] = t
+    nseed = 0
+    if kind == INTERIOR:
+        SEED[0] = t
+        nseed = 1
     if ea >= 0 and force != 0:
         n = edge_ring(T, NB, t_start, ea, eb, B.RING)
         if n < 0:
@@ -362,34 +1031,30 @@ def insert_vertex(S, W, CT, B, p, t_start, kind, ea, eb, fac, fface, check_encro
         SEED[nseed] = fface >> 2
         SEED[nseed + 1] = NB[fface] >> 2
         nseed += 2
-    # the 2D cavity in the allowed facets: a subface of such a facet on the cavity's
-    # boundary whose circumcircle holds p (p is in its plane up to rounding) goes too,
-    # with the tetrahedron behind it
-    for _ in range(64):
+    if kind == INTERIOR:
+        # the Delaunay cavity (it may cross subfaces: then p encroaches, below); if it
+        # would give a tetrahedron without positive volume (the mesh is no longer
+        # Delaunay near earlier boundary points), the exact cavity instead
         ncav, nbf, code = dig_forced(S, W, CT, p, SEED, nseed)
         if code != OK:
             return code
-        added = 0
-        if nal > 0:
-            for i in range(nbf):
-                o = BO[i]
-                m = FM[o]
-                if m == 0 or not _allowed(AL, nal, m - 1):
-                    continue
-                u = o >> 2
-                bu = 4 * u
-                k = o & 3
-                x = T[bu + (k + 1) % 4]
-                y = T[bu + (k + 2) % 4]
-                z = T[bu + (k + 3) % 4]
-                if in_diametral_sphere(P, p, x, y, z, B.CC) and nseed < SEED.shape[0]:
-                    SEED[nseed] = u
-                    nseed += 1
-                    added += 1
-        if added == 0:
-            break
-    if added:
-        return FAILED
+        flat = False
+        for i in range(nbf):
+            q = 4 * i
+            if (BV[q] != INF and BV[q + 1] != INF and BV[q + 2] != INF and
+                    BV[q + 3] != INF and vol6(P, BV[q], BV[q + 1], BV[q + 2], BV[q + 3]) <= 0.0):
+                flat = True
+                break
+        if flat:
+            ncav, nbf, code = exact_cavity(S, W, CT, B, p, nseed, t_start, -1, -1, -1, 0)
+            if code != OK:
+                return code
+    else:
+        if nseed == 0:
+            return FAILED
+        ncav, nbf, code = exact_cavity(S, W, CT, B, p, nseed, t_start, ea, eb, fface, nal)
+        if code != OK:
+            return code
     for i in range(nbf):
         q = 4 * i
         if (BV[q] != INF and BV[q + 1] != INF and BV[q + 2] != INF and BV[q + 3] != INF and
@@ -693,6 +1358,17 @@ def _in_tri(P, a, b, c, cc):
 
 
 @njit(refcount=False)
+def _too_short(P, a, b):
+    """Edge (a, b) shorter than 1e-6 of its largest coordinate (or 1e-300)."""
+    sc = 1e-300
+    l2 = 0.0
+    for i in range(3):
+        sc = max(sc, abs(P[a, i]), abs(P[b, i]))
+        l2 += (P[a, i] - P[b, i]) ** 2
+    return l2 < (1e-6 * sc) ** 2
+
+
+@njit(refcount=False)
 def _place(S, W, CT, B, v, x, y, z, t, kind, ea, eb, fac, midpoint_faces, STATS):
     """Insert vertex v at (x, y, z), splitting what it encroaches instead (at most 32
     redirections; the vertex slot v is reused).  Returns the code of the last attempt
@@ -700,6 +1376,12 @@ def _place(S, W, CT, B, v, x, y, z, t, kind, ea, eb, fac, midpoint_faces, STATS)
     P = S.P
     fface = -1
     for _ in range(32):
+        if ea >= 0 and kind != INTERIOR and _too_short(P, ea, eb):
+            # a boundary edge a millionth of its coordinates long (the refinement goes
+            # on near an input angle below the criteria): rounding would put its
+            # midpoint visibly off the edge; give up instead
+            STATS[5] += 1
+            return FAILED
         P[v, 0] = x
         P[v, 1] = y
         P[v, 2] = z
@@ -741,7 +1423,13 @@ def _place(S, W, CT, B, v, x, y, z, t, kind, ea, eb, fac, midpoint_faces, STATS)
         done = False
         if midpoint_faces == 0:
             tri_circumcenter(P, a, b, c, B.CC)
-            if _in_tri(P, a, b, c, B.CC):
+            # the rounded circumcentre strictly inside the subface in the facet's
+            # projection (exact), else the longest edge is split
+            P[v, 0] = B.CC[0]
+            P[v, 1] = B.CC[1]
+            P[v, 2] = B.CC[2]
+            if (_in_tri(P, a, b, c, B.CC) and
+                    in_triangle_proj(P, normal_axis(P, a, b, c), a, b, c, v)):
                 x = B.CC[0]
                 y = B.CC[1]
                 z = B.CC[2]

@@ -1,0 +1,66 @@
+"""The 3D improvement on curved and non-axis-parallel boundaries (issue 14): boundary
+points are rounded off their facets and edges, so their cavities are decided exactly and
+combinatorially (tet/improve.exact_cavity).  Every result goes through the checker; a
+smallest dihedral angle is asserted only where it is reached (the measured figures in
+comments, this machine, optimize=True)."""
+import numpy as np
+
+import lepp
+from lepp.quality import tet_summary, tet_volumes
+from lepp.refine3d import improve_tets
+from lepp.report.solids import spheroid_points
+from lepp.tet.check import check_tetmesh, check_plc_tetmesh
+
+import plc3d_shapes as Z
+from test_tet_plc_large import torus
+
+
+def _plc_check(m, kw, vol):
+    check_plc_tetmesh(m.points, m.tets, m.neighbors, kw["vertices"], kw["facets"],
+                      volume=vol, holes=kw.get("holes"), delaunay=False)
+    assert np.all(tet_volumes(m.points, m.tets) > 0)
+    assert not m.report.get("conformity_lost")
+
+
+def test_spheroid_min_dihedral_15():
+    # measured: complete, 1,114 vertices, 5,281 tetrahedra, smallest dihedral 15.17
+    # (main: 0.51, incomplete, insertions refused DEGENERATE)
+    X = spheroid_points()
+    m0 = lepp.tetrahedralize(X)
+    m = improve_tets(m0.points, m0.tets, min_dihedral=15)
+    check_tetmesh(m.points, m.tets, m.neighbors, m.faces, input_points=X, delaunay=False,
+                  convex=False)
+    assert m.complete and m.report["failed_insertions"] == 0
+    assert tet_summary(m.points, m.tets)["min_dihedral"] >= 15.0
+    hull = lepp.tetrahedralize(X).volumes().sum()
+    assert abs(m.volumes().sum() - hull) < 1e-9 * hull
+
+
+def test_schoenhardt_keeps_the_plc():
+    # measured: incomplete, smallest dihedral 0.000 (a flat tetrahedron the boundary
+    # recovery leaves is not removed); main: 8.25, incomplete
+    kw, vol = Z.schoenhardt()
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 3000)
+    _plc_check(m, kw, vol)
+    if m.complete:
+        assert tet_summary(m.points, m.tets)["min_dihedral"] >= 15.0
+
+
+def test_bumpy_sphere_ends_and_keeps_the_plc():
+    # input dihedral angles down to 8.5 degrees: 15 is out of reach there; the default
+    # budget ends the refinement (measured without max_vertices: 56,688 vertices, budget
+    # hit, smallest dihedral 0.05, checker passes; main 0.15)
+    kw, vol = Z.bumpy_sphere()
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 3000, max_vertices=3000)
+    _plc_check(m, kw, vol)
+    assert not m.complete and m.report["improvement"]["budget_hit"]
+
+
+def test_torus_2400_facets_keeps_the_plc():
+    # measured at vol / 3000: incomplete, 33,123 vertices, smallest dihedral 0.000,
+    # checker passes (main: conformity lost, no tetrahedra)
+    P, F, vol = torus(40, 30)
+    kw = dict(vertices=P, facets=F)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 1000)
+    _plc_check(m, kw, vol)
+    assert len(m.tets) > 1000
