@@ -37,8 +37,8 @@ def test_spheroid_min_dihedral_15():
 
 
 def test_schoenhardt_keeps_the_plc():
-    # measured: incomplete, smallest dihedral 0.000 (a flat tetrahedron the boundary
-    # recovery leaves is not removed); main: 8.25, incomplete
+    # measured at vol / 3000: incomplete (default budget hit, 6,576 vertices, 53 still
+    # bad), smallest dihedral 8.41, checker passes; main: 8.25, incomplete
     kw, vol = Z.schoenhardt()
     m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 3000)
     _plc_check(m, kw, vol)
@@ -57,8 +57,9 @@ def test_bumpy_sphere_ends_and_keeps_the_plc():
 
 
 def test_torus_2400_facets_keeps_the_plc():
-    # measured at vol / 3000: incomplete, 33,123 vertices, smallest dihedral 0.000,
-    # checker passes (main: conformity lost, no tetrahedra)
+    # measured at vol / 3000: incomplete (199 still bad, 759 targets given up), 50,746
+    # vertices, smallest dihedral 0.80, checker passes (main: conformity lost, no
+    # tetrahedra)
     P, F, vol = torus(40, 30)
     kw = dict(vertices=P, facets=F)
     m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 1000)

@@ -20,11 +20,16 @@ or to one facet but not exactly two subfaces).
               a subface, if it lies inside the diametral sphere of a subface or inside
               the diametral ball of a subsegment touching its cavity
     FACET     a point on facet `fac` (a subface's circumcentre or an edge midpoint):
-              rejected if it encroaches a subsegment touching its cavity or its cavity
-              would remove a subface of another facet
+              rejected if it encroaches a subsegment touching its cavity; its cavity
+              is the exact one (exact_cavity, below), which never crosses a subface
     SEGMENT   the midpoint of edge (ea, eb) (a subsegment or a facet edge): the facets
-              around the edge are allowed; rejected only if its cavity would remove a
-              subface of another facet
+              around the edge are allowed; exact cavity, no diametral tests
+
+Both boundary kinds may also answer ENCROACHED for a subface p cannot see from a
+tetrahedron it must take (p on or beyond its plane): that subface is split first.  An
+interior point takes the Delaunay cavity, or the exact one when that would give a
+tetrahedron without positive volume (the mesh is not exactly Delaunay near boundary
+points any more: valid, positive and conforming).
 
 On ENCROACHED, ``B.ENC[0]`` is 1 for a subface (ENC[1:4] its vertices, ENC[4] its face
 index) or 2 for a subsegment (ENC[1:3]) and nothing was changed: the driver splits that
@@ -479,6 +484,20 @@ def _remove_tet(T, NB, FM, MK, C2, nc2, STK, c):
     return True
 
 
+@njit(refcount=False)
+def _not_solid(P, a, b, c, d):
+    """Tetrahedron (a, b, c, d) not positive (exact), or positive by less than 1e-9 of
+    its longest edge cubed (a flat tetrahedron only rounding keeps positive)."""
+    v = vol6(P, a, b, c, d)
+    if v <= 0.0:
+        return True
+    lm = 0.0
+    for (x, y) in ((a, b), (a, c), (a, d), (b, c), (b, d), (c, d)):
+        lm = max(lm, (P[x, 0] - P[y, 0]) ** 2 + (P[x, 1] - P[y, 1]) ** 2 +
+                 (P[x, 2] - P[y, 2]) ** 2)
+    return v <= 1e-9 * lm * np.sqrt(lm)
+
+
 @njit(refcount=False, inline="always")
 def _incav(m):
     return m == MK_IN or m == MK_REQ
@@ -698,7 +717,7 @@ def exact_cavity(S, W, CT, B, p, nreq, t_edge, ea, eb, fface, nal):
                     x2 = p if k == 2 else T[bc + 2]
                     x3 = p if k == 3 else T[bc + 3]
                     if (x0 != INF and x1 != INF and x2 != INF and x3 != INF and
-                            vol6(P, x0, x1, x2, x3) <= 0.0):
+                            _not_solid(P, x0, x1, x2, x3)):
                         bad = 3
                 if bad == 0:
                     continue
@@ -975,8 +994,10 @@ def insert_vertex(S, W, CT, B, p, t_start, kind, ea, eb, fac, fface, check_encro
     around it are taken into the cavity; if fface >= 0 p is put inside that subface and
     both tetrahedra of it are taken (rounding cannot leave a flat tetrahedron on the
     boundary); force = 0 takes neither (the plain conflict cavity).  check_encroach: 0
-    skips the diametral tests.  A cavity that would give a
-    new finite tetrahedron without positive volume (exact) is refused: DEGENERATE.
+    skips the diametral tests.  Boundary points (and interior ones whose Delaunay cavity
+    would give a tetrahedron without positive volume) take exact_cavity, which shrinks
+    the cavity instead of refusing it: DEGENERATE only when a required tetrahedron or
+    subface would have to go (B.ENC[7] says why, 1..8).
 
     Returns OK (B.NEWT[:CT_NEED] ... see below), ENCROACHED (B.ENC says what; nothing
     changed), DUPLICATE (p equals a vertex), FULL / NEED_WORK (grow and call again;
