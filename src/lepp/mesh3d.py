@@ -203,7 +203,7 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
     (tet/recover.Conformer), carving (tet/recover.carve)."""
     import time
     from .plc import validate
-    from .tet.recover import Conformer, carve
+    from .tet.recover import Conformer, carve, carve_flat
     if surface not in ("refine", "keep"):
         raise InputError(f"surface must be 'refine' or 'keep', got {surface!r}")
     t0 = time.perf_counter()
@@ -233,7 +233,8 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
     tets, nbr = con.run()
     t3 = time.perf_counter()
     P = con.points()
-    label, face_facet = carve(plc, P, tets, nbr, con.subfaces)
+    # carving, and tetrahedra flat on a facet taken out of the domain (recover.carve_flat)
+    label, face_facet, _, flat = carve_flat(con, P, tets, nbr)
     keep = label != -1
     t4 = time.perf_counter()
     improved = None
@@ -293,6 +294,7 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
               "steiner": {"segments": int(np.sum(kinds == 0)), "facets": int(np.sum(kinds == 1)),
                           "interior": 0},
               "rounds": con.rounds, "face_facets": fac.astype(np.int32),
+              "flat_tets": flat,
               "seconds": {"validate": t1 - t0, "delaunay": t2 - t1, "recover": t3 - t2,
                           "carve": t4 - t3}}
     if plc.report.get("duplicates"):

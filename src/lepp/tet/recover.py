@@ -685,3 +685,135 @@ def carve(plc, P, tets, nbr, subfaces):
     label[label == -1] = -2
     label[label == REMOVED] = -1
     return label, face_facet
+
+
+# --------------------------------------------------------------------------- flat tets
+def _decode_faces(K):
+    """Rows (a < b < c) of face keys."""
+    K = np.asarray(K, np.int64)
+    m = (np.int64(1) << 21) - 1
+    return np.column_stack([K >> 42, (K >> 21) & m, K & m])
+
+
+def vertex_facet_keys(con):
+    """Sorted keys ``v * nf + f`` of every (id v, facet f) with v on f: the facet's PLC
+    vertices (its rings), the split points of its segments, its own Steiner points."""
+    plc = con.plc
+    nf = plc.n_facets
+    ro = np.asarray(plc.ring_offsets, np.int64)
+    fr = np.asarray(plc.facet_rings, np.int64)
+    ring_of = np.repeat(np.arange(len(ro) - 1), np.diff(ro))
+    facet_of_ring = np.repeat(np.arange(nf), np.diff(fr))
+    parts = [np.asarray(plc.ring_vertices, np.int64) * nf + facet_of_ring[ring_of]]
+    for s in sorted(con.split_segs):
+        ids = np.array([v for _, v in con.chains[s][1:-1]], np.int64)
+        for f in set(con.seg_facets[s]):
+            parts.append(ids * nf + f)
+    for f, pts in enumerate(con.facet_points):
+        if pts:
+            parts.append(np.array(pts, np.int64) * nf + f)
+    return np.unique(np.concatenate(parts))
+
+
+def flat_tets(K, nf, tets, which):
+    """(tet, facet) pairs among the tetrahedra `which` (indices) whose four vertices are
+    all on one facet (K: vertex_facet_keys); a tetrahedron on several (coplanar)
+    facets appears once per facet."""
+    which = np.asarray(which, np.int64)
+    if len(which) == 0 or len(K) == 0:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    v0 = tets[which, 0].astype(np.int64)
+    lo = np.searchsorted(K, v0 * nf)
+    hi = np.searchsorted(K, (v0 + 1) * nf)
+    cnt = hi - lo
+    rep = np.repeat(np.arange(len(which)), cnt)
+    pos = np.repeat(lo - np.cumsum(cnt) + cnt, cnt) + np.arange(int(cnt.sum()))
+    f = K[pos] - v0[rep] * nf
+    t = which[rep]
+    ok = np.ones(len(t), bool)
+    for j in (1, 2, 3):
+        ok &= _member(K, tets[t, j].astype(np.int64) * nf + f)
+    return t[ok], f[ok]
+
+
+def _area2(U, F):
+    """Twice the unsigned areas of the 2D triangles F (rows of indices into U)."""
+    a, b, c = U[F[:, 0]], U[F[:, 1]], U[F[:, 2]]
+    return np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) -
+                  (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+
+
+def carve_flat(con, P, tets, nbr, max_passes=64):
+    """carve(), then take out of the domain every tetrahedron whose four vertices lie on
+    one facet F (zero volume in exact geometry: between two triangulations of a piece
+    of F, which a facet planar only within rounding can carry; it is positive in the
+    computed coordinates, so the Delaunay tetrahedralization keeps it).
+
+    Such a tetrahedron t inside the domain, with faces marked as F's subfaces and only
+    removed tetrahedra (or the hull) across them, is the boundary's business: its faces
+    on F are two triangulations of the same planar piece (of equal area)::
+
+            above (removed)                      above (removed)
+        ===a=========c===  F's subfaces       ---a---------c---
+            \\  t   /         (marked)            \\  t   /       t removed
+             \\    /                               \\    /
+        ------b--d-------  t's other faces    ====b==d=======  now F's subfaces
+            below (inside)                      below (inside)
+
+    so its marked faces are unmarked and its other faces become F's subfaces (the area
+    of F covered does not change), and the next carve floods it from outside.  A stack
+    of them goes one per pass.  A flat tetrahedron with inside tetrahedra across its
+    marked faces sits on an internal facet (the domain on both sides) and stays; one
+    whose two triangulations do not cover the same area (in the facet's frame, to
+    1e-9 relative) stays too.  Both are counted in the report.
+
+    Returns label, face_facet (as carve), the subfaces after the swaps and a report
+    {"removed", "internal", "kept", "passes"}.
+    """
+    plc = con.plc
+    nf = plc.n_facets
+    sub = {f: np.asarray(G, np.int64) for f, G in con.subfaces.items()}
+    K = vertex_facet_keys(con)
+    removed, internal, kept = set(), set(), set()
+    passes = 0
+    label, face_facet = carve(plc, P, tets, nbr, sub)
+    nbr = np.asarray(nbr, np.int64)
+    while passes < max_passes:
+        inside = np.flatnonzero(label != -1)
+        T, Fa = flat_tets(K, nf, tets, inside)
+        if len(T) == 0:
+            break
+        passes += 1
+        keys = {}
+        changed = False
+        for t, f in zip(T.tolist(), Fa.tolist()):
+            if t in removed:
+                continue
+            if f not in keys:
+                keys[f] = set(face_keys(sub.get(f, np.zeros((0, 3), np.int64))).tolist())
+            S = keys[f]
+            fk = face_keys(tets[t][OUT]).tolist()
+            marked = np.array([k in S for k in fk])
+            if not marked.any():
+                continue            # below another flat tetrahedron: a later pass
+            across = nbr[t][marked]
+            if np.any((across >= 0) & (label[np.maximum(across, 0)] != -1)):
+                internal.add(t)
+                continue
+            U = con._uv(P[tets[t]], f)
+            A = _area2(U, OUT)
+            if abs(A[marked].sum() - A[~marked].sum()) > 1e-9 * A.sum():
+                kept.add(t)
+                continue
+            S.symmetric_difference_update(fk)
+            removed.add(t)
+            changed = True
+        if not changed:
+            break
+        for f, S in keys.items():
+            sub[f] = _decode_faces(sorted(S)) if S else np.zeros((0, 3), np.int64)
+        label, face_facet = carve(plc, P, tets, nbr, sub)
+    left = flat_tets(K, nf, tets, np.flatnonzero(label != -1))[0]
+    rep = {"removed": len(removed), "internal": len(internal & set(left.tolist())),
+           "kept": len(set(left.tolist()) - internal), "passes": passes}
+    return label, face_facet, sub, rep
