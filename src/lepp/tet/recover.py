@@ -244,6 +244,8 @@ class Conformer:
         self.subfaces = None
         self.split_segs = set()
         self.flat_facets = set()   # facets seen with flat tetrahedra on them
+        # points closer than this are one point (Steiner points of a facet)
+        self.tol = 1e-11 * float(np.linalg.norm(P.max(axis=0) - P.min(axis=0)))
 
     # ---------------------------------------------------------------- coordinates
     def points(self):
@@ -587,20 +589,22 @@ class Conformer:
                 self._fail_missing("no point found to recover the facets", [], uncovered,
                                    tets, nbr, fk, sub_faces)
                 return tets, nbr
-            # one point per distinct position
-            X = np.array([c for _, c in points])
-            _, first = np.unique(X, axis=0, return_index=True)
-            first = np.sort(first)
+            # one point per position: circumcentres of cocircular triangles coincide up
+            # to rounding, and points a few units in the last place apart would make
+            # flat tetrahedra (merged within self.tol; one that close to a vertex of
+            # its facet is dropped)
+            X, fs, first, rep = self._merge_points(points, P)
             if not self._budget(len(first), tets, nbr, fk, [], uncovered, sub_faces):
                 return tets, nbr
             before = self.n_ids
-            ids = self._add(X[first])
+            ids = self._add(X[first]) if len(first) else np.zeros(0, np.int64)
             self.steiner_kind += [1] * len(first)
-            new = 0
-            for j, v in zip(first.tolist(), ids.tolist()):
-                f = points[j][0]
-                if v >= before:
-                    new += 1
+            id_of = dict(zip(first.tolist(), ids.tolist()))
+            new = int(np.sum(ids >= before))
+            for j, r in enumerate(rep.tolist()):
+                if r < 0:
+                    continue
+                f, v = fs[j], id_of[r]
                 if v not in self.facet_points[f] and v not in set(self.facet_verts[f].tolist()):
                     self.facet_points[f].append(int(v))
                 self.dirty[f] = True
@@ -609,6 +613,42 @@ class Conformer:
                 self._fail_missing("facet recovery made no progress (the points it chose "
                                    "exist already)", [], uncovered, tets, nbr, fk, sub_faces)
                 return tets, nbr
+
+    def _merge_points(self, points, P):
+        """points: [(facet, x)].  Returns X (m, 3), their facets, the indices of the
+        points to insert (in order) and for each point the index of the one that stands
+        for it (-1: dropped, within self.tol of a vertex already on its facet)."""
+        X = np.array([c for _, c in points], np.float64)
+        fs = [int(f) for f, _ in points]
+        rep = np.arange(len(X))
+        tol2 = self.tol * self.tol
+        for f in sorted(set(fs)):
+            idx = [j for j in range(len(X)) if fs[j] == f]
+            V = self._facet_ids(f)[0]
+            Q = P[V]
+            for j in idx:
+                if len(Q) and np.min(((Q - X[j]) ** 2).sum(1)) <= tol2:
+                    rep[j] = -1
+            kept = []
+            for j in idx:
+                if rep[j] < 0:
+                    continue
+                for i in kept:
+                    if ((X[i] - X[j]) ** 2).sum() <= tol2:
+                        rep[j] = i
+                        break
+                else:
+                    kept.append(j)
+        # the same position on several facets: one point
+        own = np.flatnonzero(rep == np.arange(len(X)))
+        if len(own):
+            _, fi, inv = np.unique(X[own], axis=0, return_index=True, return_inverse=True)
+            to = own[fi][inv.reshape(-1)]
+            m = np.full(len(X), -1, np.int64)
+            m[own] = to
+            rep = np.where(rep >= 0, m[np.maximum(rep, 0)], -1)
+        first = np.unique(rep[rep >= 0])
+        return X, fs, first, rep
 
     def _budget(self, m, tets, nbr, fk, segs, facets=(), sub_faces=None):
         if self.n_ids - self.n + m <= self.max_steiner:
@@ -774,7 +814,7 @@ def carve_flat(con, P, tets, nbr, max_passes=64):
     nf = plc.n_facets
     sub = {f: np.asarray(G, np.int64) for f, G in con.subfaces.items()}
     K = vertex_facet_keys(con)
-    removed, internal, kept = set(), set(), set()
+    removed, status = set(), {}
     passes = 0
     label, face_facet = carve(plc, P, tets, nbr, sub)
     nbr = np.asarray(nbr, np.int64)
@@ -798,12 +838,12 @@ def carve_flat(con, P, tets, nbr, max_passes=64):
                 continue            # below another flat tetrahedron: a later pass
             across = nbr[t][marked]
             if np.any((across >= 0) & (label[np.maximum(across, 0)] != -1)):
-                internal.add(t)
+                status[t] = "internal"
                 continue
             U = con._uv(P[tets[t]], f)
             A = _area2(U, OUT)
             if abs(A[marked].sum() - A[~marked].sum()) > 1e-9 * A.sum():
-                kept.add(t)
+                status[t] = "kept"
                 continue
             S.symmetric_difference_update(fk)
             removed.add(t)
@@ -813,7 +853,8 @@ def carve_flat(con, P, tets, nbr, max_passes=64):
         for f, S in keys.items():
             sub[f] = _decode_faces(sorted(S)) if S else np.zeros((0, 3), np.int64)
         label, face_facet = carve(plc, P, tets, nbr, sub)
-    left = flat_tets(K, nf, tets, np.flatnonzero(label != -1))[0]
-    rep = {"removed": len(removed), "internal": len(internal & set(left.tolist())),
-           "kept": len(set(left.tolist()) - internal), "passes": passes}
+    left = [status.get(t, "kept") for t in
+            np.unique(flat_tets(K, nf, tets, np.flatnonzero(label != -1))[0]).tolist()]
+    rep = {"removed": len(removed), "internal": left.count("internal"),
+           "kept": left.count("kept"), "passes": passes}
     return label, face_facet, sub, rep
