@@ -235,6 +235,7 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
     P = con.points()
     # carving, and tetrahedra flat on a facet taken out of the domain (recover.carve_flat)
     label, face_facet, _, flat = carve_flat(con, P, tets, nbr)
+    flat.pop("internal_tets")
     keep = label != -1
     t4 = time.perf_counter()
     improved = None
@@ -292,7 +293,7 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
     complete = con.reason is None
     report = {"n_input": n_in, "n_tets": len(T), "n_faces": len(faces),
               "steiner": {"segments": int(np.sum(kinds == 0)), "facets": int(np.sum(kinds == 1)),
-                          "interior": 0},
+                          "interior": int(np.sum(kinds == 2))},
               "rounds": con.rounds, "face_facets": fac.astype(np.int32),
               "flat_tets": flat,
               "seconds": {"validate": t1 - t0, "delaunay": t2 - t1, "recover": t3 - t2,
@@ -313,7 +314,7 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
         imp = dict(improved.report)
         imp.pop("face_facets", None)
         report["improvement"] = imp
-        report["steiner"]["interior"] = int(imp.get("interior_points", 0))
+        report["steiner"]["interior"] += int(imp.get("interior_points", 0))
         report["steiner"]["facets"] += int(imp.get("facet_points", 0))
         report["steiner"]["segments"] += int(imp.get("segment_points", 0))
         complete = complete and improved.complete

@@ -57,6 +57,8 @@ from .mesh import FIRST, OUT, CT_SLOTS, grow
 from .delaunay import insertion_order, compact
 
 MAX_IDS = 1 << 21
+MAX_INTERIOR_ROUNDS = 8   # rounds of interior points against flat tetrahedra inside
+FLAT_Q = 1e-12            # q below this: a flat tetrahedron (coplanar points, rounded)
 MAX_ROUNDS = 2000   # each round inserts at least one point; this bounds the time too
 
 _EDGES = np.array([[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]], np.int64)
@@ -192,7 +194,7 @@ class Conformer:
         if self.n + self.max_steiner >= MAX_IDS:
             self.max_steiner = MAX_IDS - 1 - self.n
         self.coords = [P]               # blocks of coordinates: ids in order
-        self.steiner_kind = []          # per Steiner point: 0 segment, 1 facet
+        self.steiner_kind = []          # per Steiner point: 0 segment, 1 facet, 2 interior
         self.n_ids = self.n
         # internal engine vertex of every id (engine numbering is insertion order)
         self.vint = np.empty(self.n, np.int64)
@@ -238,6 +240,7 @@ class Conformer:
         self.version = np.zeros(nf, np.int64)   # bumped when a point joins the facet
         self.cache = {}                   # facet -> (version, its subfaces when covered)
         self.rounds = 0
+        self.interior_rounds = 0   # rounds that put points off flat tetrahedra (below)
         self.reason = None
         self.missing_segments = []
         self.missing_facets = []
@@ -568,7 +571,13 @@ class Conformer:
                 uncovered.append(f)
             if not uncovered:
                 self.subfaces = sub_faces
-                return tets, nbr
+                X = [] if self.keep else self._internal_flat_points(P, tets, nbr)
+                if not len(X) or self.n_ids - self.n + len(X) > self.max_steiner:
+                    return tets, nbr      # conforms (flat tetrahedra left are reported)
+                self._add(np.asarray(X))
+                self.steiner_kind += [2] * len(X)
+                self.interior_rounds += 1
+                continue
             if self.keep:
                 self._fail_missing("surface='keep': the Delaunay tetrahedralization of the "
                                    "vertices does not conform", [], uncovered, tets, nbr, fk,
@@ -613,6 +622,51 @@ class Conformer:
                 self._fail_missing("facet recovery made no progress (the points it chose "
                                    "exist already)", [], uncovered, tets, nbr, fk, sub_faces)
                 return tets, nbr
+
+    def _internal_flat_points(self, P, tets, nbr):
+        """Interior Steiner points that break the flat tetrahedra left inside the domain.
+
+        carve_flat takes out the flat tetrahedra on boundary facets.  One on an internal
+        facet (the domain on both sides) cannot go: the regions would see two
+        triangulations of the facet.  Four points coplanar in exact geometry inside the
+        domain (a diagonal rectangle of a rotated box) give one too: q < FLAT_Q.  A
+        point x off its plane on the side of its circumcentre, at a quarter of its
+        longest edge from its centroid (or closer, down to 1 %, until x is inside the
+        domain), lies in its huge circumsphere, so inserting x removes it.  Not for one
+        with a face on a facet (two coplanar facets sharing an edge, a triangulated
+        torus's planar quadrilaterals: the facets need both triangles, and the point
+        would undo their recovery); those are counted by carve_flat.  At most
+        MAX_INTERIOR_ROUNDS rounds; returns the points (list of (3,) arrays)."""
+        from ..quality import tet_q
+        if self.interior_rounds >= MAX_INTERIOR_ROUNDS:
+            return []
+        label, face_facet, _, rep = carve_flat(self, P, tets, nbr)
+        inside = np.flatnonzero((label != -1) & np.all(face_facet < 0, axis=1))
+        bad = set(inside[tet_q(P, tets[inside]) < FLAT_Q].tolist())
+        bad.update(t for t, _ in rep["internal_tets"])
+        out = []
+        for t in sorted(bad):
+            X = P[tets[t]]
+            c = X.mean(axis=0)
+            cc, r2 = _circumsphere(X)
+            F = X[OUT]
+            nf = np.cross(F[:, 1] - F[:, 0], F[:, 2] - F[:, 0])
+            nrm = nf[np.argmax((nf * nf).sum(1))]
+            nrm = nrm / np.linalg.norm(nrm)
+            side = 1.0 if (cc - c) @ nrm >= 0.0 else -1.0
+            L = float(np.sqrt(max(((X[i] - X[j]) ** 2).sum() for i in range(4)
+                                  for j in range(i))))
+            for d in (0.25, 0.1, 0.03, 0.01):
+                x = c + side * d * L * nrm
+                if ((x - cc) ** 2).sum() >= r2 * (1.0 - 1e-9):
+                    continue
+                u = locate_points(P, tets, x[None, :])[0]
+                if u >= 0 and label[u] != -1:
+                    out.append(x)
+                    break
+        if out:
+            out = list(np.unique(np.array(out), axis=0))
+        return out
 
     def _merge_points(self, points, P):
         """points: [(facet, x)].  Returns X (m, 3), their facets, the indices of the
@@ -776,6 +830,17 @@ def flat_tets(K, nf, tets, which):
     return t[ok], f[ok]
 
 
+def _circumsphere(X):
+    """Centre and squared radius of the sphere through the four points X (4, 3)."""
+    A = 2.0 * (X[1:] - X[0])
+    b = (X[1:] ** 2).sum(1) - (X[0] ** 2).sum()
+    try:
+        c = np.linalg.solve(A, b)
+    except np.linalg.LinAlgError:
+        return X.mean(axis=0), np.inf
+    return c, float(((c - X[0]) ** 2).sum())
+
+
 def _area2(U, F):
     """Twice the unsigned areas of the 2D triangles F (rows of indices into U)."""
     a, b, c = U[F[:, 0]], U[F[:, 1]], U[F[:, 2]]
@@ -808,7 +873,8 @@ def carve_flat(con, P, tets, nbr, max_passes=64):
     1e-9 relative) stays too.  Both are counted in the report.
 
     Returns label, face_facet (as carve), the subfaces after the swaps and a report
-    {"removed", "internal", "kept", "passes"}.
+    {"removed", "internal", "kept", "other": tetrahedra left inside with q < FLAT_Q on
+    no single facet, "passes", "internal_tets": [(tet, facet)]}.
     """
     plc = con.plc
     nf = plc.n_facets
@@ -838,12 +904,12 @@ def carve_flat(con, P, tets, nbr, max_passes=64):
                 continue            # below another flat tetrahedron: a later pass
             across = nbr[t][marked]
             if np.any((across >= 0) & (label[np.maximum(across, 0)] != -1)):
-                status[t] = "internal"
+                status[t] = ("internal", f)
                 continue
             U = con._uv(P[tets[t]], f)
             A = _area2(U, OUT)
             if abs(A[marked].sum() - A[~marked].sum()) > 1e-9 * A.sum():
-                status[t] = "kept"
+                status[t] = ("kept", f)
                 continue
             S.symmetric_difference_update(fk)
             removed.add(t)
@@ -853,8 +919,15 @@ def carve_flat(con, P, tets, nbr, max_passes=64):
         for f, S in keys.items():
             sub[f] = _decode_faces(sorted(S)) if S else np.zeros((0, 3), np.int64)
         label, face_facet = carve(plc, P, tets, nbr, sub)
-    left = [status.get(t, "kept") for t in
-            np.unique(flat_tets(K, nf, tets, np.flatnonzero(label != -1))[0]).tolist()]
-    rep = {"removed": len(removed), "internal": left.count("internal"),
-           "kept": left.count("kept"), "passes": passes}
+    T, Fa = flat_tets(K, nf, tets, np.flatnonzero(label != -1))
+    left = {}
+    for t, f in zip(T.tolist(), Fa.tolist()):
+        left[t] = status.get(t, ("kept", f))
+    internal = [(t, f) for t, (s, f) in sorted(left.items()) if s == "internal"]
+    from ..quality import tet_q
+    ins = np.flatnonzero(label != -1)
+    other = int(np.sum(tet_q(P, tets[ins]) < FLAT_Q)) - len(left)
+    rep = {"removed": len(removed), "internal": len(internal),
+           "kept": len(left) - len(internal), "other": other, "passes": passes,
+           "internal_tets": internal}
     return label, face_facet, sub, rep
