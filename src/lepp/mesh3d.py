@@ -234,7 +234,9 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
     t3 = time.perf_counter()
     P = con.points()
     # carving, and tetrahedra flat on a facet taken out of the domain (recover.carve_flat)
-    label, face_facet, _, flat = carve_flat(con, P, tets, nbr)
+    label, face_facet, _, flat = (con.carved if con.carved is not None
+                                  else carve_flat(con, P, tets, nbr))
+    flat = dict(flat)
     flat.pop("internal_tets")
     keep = label != -1
     t4 = time.perf_counter()

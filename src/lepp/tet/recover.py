@@ -241,6 +241,7 @@ class Conformer:
         self.cache = {}                   # facet -> (version, its subfaces when covered)
         self.rounds = 0
         self.interior_rounds = 0   # rounds that put points off flat tetrahedra (below)
+        self.carved = None         # carve_flat of the final mesh, when run() made it
         self.reason = None
         self.missing_segments = []
         self.missing_facets = []
@@ -574,6 +575,7 @@ class Conformer:
                 X = [] if self.keep else self._internal_flat_points(P, tets, nbr)
                 if not len(X) or self.n_ids - self.n + len(X) > self.max_steiner:
                     return tets, nbr      # conforms (flat tetrahedra left are reported)
+                self.carved = None
                 self._add(np.asarray(X))
                 self.steiner_kind += [2] * len(X)
                 self.interior_rounds += 1
@@ -632,18 +634,25 @@ class Conformer:
         domain (a diagonal rectangle of a rotated box) give one too: q < FLAT_Q.  A
         point x off its plane on the side of its circumcentre, at a quarter of its
         longest edge from its centroid (or closer, down to 1 %, until x is inside the
-        domain), lies in its huge circumsphere, so inserting x removes it.  Not for one
-        with a face on a facet (two coplanar facets sharing an edge, a triangulated
-        torus's planar quadrilaterals: the facets need both triangles, and the point
-        would undo their recovery); those are counted by carve_flat.  At most
+        domain), lies in its huge circumsphere, so inserting x removes it.  Nothing is
+        done when a flat tetrahedron with a face on a facet is left (two coplanar facets
+        sharing an edge, the planar quadrilaterals of a triangulated torus: the facets
+        need both triangles): points would not make the mesh free of them (measured on
+        the 24,000-facet torus: 31 points, 5,545 of 5,696 left, recovery 2.8 times
+        slower); carve_flat counts them ("other").  At most
         MAX_INTERIOR_ROUNDS rounds; returns the points (list of (3,) arrays)."""
         from ..quality import tet_q
         if self.interior_rounds >= MAX_INTERIOR_ROUNDS:
             return []
-        label, face_facet, _, rep = carve_flat(self, P, tets, nbr)
-        inside = np.flatnonzero((label != -1) & np.all(face_facet < 0, axis=1))
-        bad = set(inside[tet_q(P, tets[inside]) < FLAT_Q].tolist())
-        bad.update(t for t, _ in rep["internal_tets"])
+        self.carved = carved = carve_flat(self, P, tets, nbr)
+        label, face_facet, _, rep = carved
+        inside = np.flatnonzero(label != -1)
+        flat = inside[tet_q(P, tets[inside]) < FLAT_Q]
+        internal = [t for t, _ in rep["internal_tets"]]
+        on_facet = np.any(face_facet[flat] >= 0, axis=1) & ~np.isin(flat, internal)
+        if on_facet.any():
+            return []
+        bad = set(flat.tolist()) | set(internal)
         out = []
         for t in sorted(bad):
             X = P[tets[t]]
