@@ -28,6 +28,16 @@ and inserts a batch of points:
    is then split instead (Ruppert's rule).
 3. Carving (:func:`carve`): tetrahedra are flooded across faces that are not subfaces,
    from the hull (the exterior) and from the hole seeds; region seeds give attributes.
+4. Flat tetrahedra (:func:`carve_flat`, once every facet is recovered).  A tetrahedron
+   whose four vertices are on one facet (its PLC vertices, its segments' split points,
+   its Steiner points) has zero volume in exact geometry; rounding (a facet that is not
+   axis-parallel) gives it a positive one.  Inside the domain on a boundary facet, its
+   face marks are swapped (the other triangulation of the same planar piece becomes the
+   facet's subfaces) and it is carved away.  On an internal facet, and for four points
+   coplanar in exact geometry on no facet (q < FLAT_Q, no face on a facet), an interior
+   Steiner point inside its circumsphere removes it (``_internal_flat_points``).
+   Facet Steiner points closer than 1e-11 of the PLC's diameter are merged
+   (``_merge_points``: circumcentres of cocircular triangles differ by rounding).
 
 A facet found covered keeps its faces (``cache``) while it gets no new point and they
 all stay in the mesh, so later rounds skip it.  A facet planar only within the
@@ -641,13 +651,12 @@ class Conformer:
         the 24,000-facet torus: 31 points, 5,545 of 5,696 left, recovery 2.8 times
         slower); carve_flat counts them ("other").  At most
         MAX_INTERIOR_ROUNDS rounds; returns the points (list of (3,) arrays)."""
-        from ..quality import tet_q
         if self.interior_rounds >= MAX_INTERIOR_ROUNDS:
             return []
         self.carved = carved = carve_flat(self, P, tets, nbr)
         label, face_facet, _, rep = carved
         inside = np.flatnonzero(label != -1)
-        flat = inside[tet_q(P, tets[inside]) < FLAT_Q]
+        flat = inside[_q(P, tets[inside]) < FLAT_Q]
         internal = [t for t, _ in rep["internal_tets"]]
         on_facet = np.any(face_facet[flat] >= 0, axis=1) & ~np.isin(flat, internal)
         if on_facet.any():
@@ -839,6 +848,17 @@ def flat_tets(K, nf, tets, which):
     return t[ok], f[ok]
 
 
+def _q(P, T):
+    """The paper's q = 6 sqrt(2) V / L_max^3 of the tetrahedra T (m, 4), floating point
+    (lepp.quality's measure; the tet layer does not import it)."""
+    X = P[np.asarray(T, np.int64)]
+    V = np.abs(np.einsum("ij,ij->i", np.cross(X[:, 1] - X[:, 0], X[:, 2] - X[:, 0]),
+                         X[:, 3] - X[:, 0])) / 6.0
+    L2 = np.max(np.stack([((X[:, i] - X[:, j]) ** 2).sum(1) for i, j in _EDGES.tolist()]),
+                axis=0)
+    return 6.0 * np.sqrt(2.0) * V / np.maximum(L2, 1e-300) ** 1.5
+
+
 def _circumsphere(X):
     """Centre and squared radius of the sphere through the four points X (4, 3)."""
     A = 2.0 * (X[1:] - X[0])
@@ -933,9 +953,8 @@ def carve_flat(con, P, tets, nbr, max_passes=64):
     for t, f in zip(T.tolist(), Fa.tolist()):
         left[t] = status.get(t, ("kept", f))
     internal = [(t, f) for t, (s, f) in sorted(left.items()) if s == "internal"]
-    from ..quality import tet_q
     ins = np.flatnonzero(label != -1)
-    other = int(np.sum(tet_q(P, tets[ins]) < FLAT_Q)) - len(left)
+    other = int(np.sum(_q(P, tets[ins]) < FLAT_Q)) - len(left)
     rep = {"removed": len(removed), "internal": len(internal),
            "kept": len(left) - len(internal), "other": other, "passes": passes,
            "internal_tets": internal}
