@@ -111,7 +111,7 @@ def tetrahedralize(points=None, facets=None, *, holes=None, regions=None, facet_
                    min_quality=None, min_dihedral=None, max_radius_edge=None,
                    max_volume=None, size=None, max_vertices=None, variant="ordered",
                    optimize=True, trace=False, surface="refine", max_steiner=None,
-                   planar_tol=1e-8, _capacity=None, vertices=None):
+                   planar_tol=1e-8, progress=False, _capacity=None, vertices=None):
     """The Delaunay tetrahedralization of a point set, or a conforming Delaunay
     tetrahedralization of a PLC.
 
@@ -121,19 +121,29 @@ def tetrahedralize(points=None, facets=None, *, holes=None, regions=None, facet_
               Otherwise the PLC's facets (DESIGN.md 2b: rings of vertex indices, dicts
               {"polygons": [...], "holes": [...]}, or an (m, 3) triangle array), with
               ``holes`` (volume hole seeds), ``regions`` (x, y, z, attribute[,
-              max_volume]) and ``facet_markers``; validated by lepp.plc.validate.
+              max_volume]) and ``facet_markers``; validated by lepp.plc.validate.  A
+              region's max_volume (NaN: none) bounds its tetrahedra (the smaller of it
+              and max_volume where both are given) and, like a criterion, asks for the
+              quality improvement (as a regional area bound does in 2D).
     min_quality, min_dihedral, max_radius_edge, max_volume, size, max_vertices,
     variant, optimize, trace: quality improvement of the result by the 3D
               LEPP-Delaunay algorithm and sliver removal (lepp.refine3d.improve_tets,
               which documents them); all criteria None: the Delaunay tetrahedralization
               (point set) or the conforming Delaunay tetrahedralization (PLC).
     surface   "refine" (default): Steiner points may be placed on the input edges and
-              facets (lepp/tet/recover.py); "keep": no point is added anywhere, and the
-              result is complete only if the Delaunay tetrahedralization of the vertices
-              already conforms (otherwise ``report["missing_facets"]`` names what is
-              not recovered).
+              facets (lepp/tet/recover.py); "keep": no point is added on the surface,
+              and the result is complete only if the Delaunay tetrahedralization of the
+              vertices already conforms (otherwise ``report["missing_facets"]`` names
+              what is not recovered).  With a criterion, "keep" improves the interior
+              only: a target whose point would lie on, split or encroach the surface is
+              given up and counted in ``report["exempt"]["surface_keep"]`` (what the
+              fixed surface forbids); the surface triangles stay those of the input.
     max_steiner  the Steiner point budget (default 20 n + 10000); exceeding it gives
               ``complete=False`` and ``report["reason"]``.
+    progress  a one-line progress bar on stderr (tqdm when installed, else a plain line):
+              the Delaunay tetrahedralization, boundary recovery, then the improvement
+              (vertices, targets queued) and sliver removal (passes).  It does not
+              change the mesh.
     _capacity (tets, cavity, hash_bits): initial array sizes, for the tests.
 
     Returns a :class:`lepp.TetMesh`: ``points`` the input as float64 (duplicates kept,
@@ -147,6 +157,15 @@ def tetrahedralize(points=None, facets=None, *, holes=None, regions=None, facet_
     by a symbolic perturbation (lepp/tet/geometry.py), so no tetrahedron is flat.  The
     same input gives the same mesh, bit for bit.
 
+    A PLC's ``report["exempt"]`` says what the input forbids: ``dihedral_angles``
+    {count, smallest, edges [(i, j, degrees)]}, the input edges where the domain's
+    dihedral angle between adjacent facets is below 60 degrees, ``facet_angles`` {count,
+    smallest, corners [(input facet, vertex, degrees)]}, the angles below 60 degrees
+    between input segments of a facet, ``tets`` the bad tetrahedra exempt because of
+    them (with min_dihedral: the smallest dihedral angle below it at an edge touching an
+    input edge or corner whose angle is below it; they are not improved and do not make
+    the result incomplete), and ``surface_keep`` (targets surface="keep" gave up).
+
     Raises InputError for fewer than 4 points, non-finite or out-of-range coordinates,
     points that are all coplanar, or an invalid PLC (lepp.plc.validate).
     """
@@ -158,6 +177,22 @@ def tetrahedralize(points=None, facets=None, *, holes=None, regions=None, facet_
         if points is not None:
             raise InputError("give points or vertices, not both")
         points = vertices
+    if not progress:
+        return _tetrahedralize(points, facets, holes, regions, facet_markers, surface,
+                               max_steiner, planar_tol, _capacity, quality)
+    from .refine3d import Progress3
+    bar = Progress3()
+    quality["progress"] = bar
+    try:
+        return _tetrahedralize(points, facets, holes, regions, facet_markers, surface,
+                               max_steiner, planar_tol, _capacity, quality)
+    finally:
+        bar.close()
+
+
+def _tetrahedralize(points, facets, holes, regions, facet_markers, surface, max_steiner,
+                    planar_tol, _capacity, quality):
+    bar = quality.get("progress") or None
     if facets is not None:
         return _tetrahedralize_plc(points, facets, holes=holes, regions=regions,
                                    facet_markers=facet_markers, surface=surface,
@@ -168,6 +203,8 @@ def tetrahedralize(points=None, facets=None, *, holes=None, regions=None, facet_
     X = _as_points(points)
     n = len(X)
     cap = tuple(_capacity) if _capacity is not None else ()
+    if bar is not None:
+        bar.show("delaunay", n, force=True)
     order = insertion_order(X)
     eng = _Delaunay3(X, order, *cap)
     rest = eng.start(np.arange(FIRST, FIRST + n, dtype=np.int64))
@@ -223,16 +260,23 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
     if max_steiner < 0:
         raise InputError(f"max_steiner must be >= 0, got {max_steiner}")
     cap = tuple(_capacity) if _capacity is not None else ()
+    bar = quality.get("progress") or None
+    if bar is not None:
+        bar.show("delaunay", n, force=True)
     order = insertion_order(X)
     eng = _Delaunay3(X, order, *cap)
     rest = eng.start(np.arange(FIRST, FIRST + n, dtype=np.int64))
     eng.insert(rest)
     t2 = time.perf_counter()
+    if bar is not None:
+        bar.show("recovery", n, force=True)
     from .mesh2d import triangulate
     con = Conformer(plc, eng, max_steiner, triangulate, keep=(surface == "keep"))
     tets, nbr = con.run()
     t3 = time.perf_counter()
     P = con.points()
+    if bar is not None:
+        bar.show("recovered", len(P), force=True)
     # carving, and tetrahedra flat on a facet taken out of the domain (recover.carve_flat)
     label, face_facet, _, flat = (con.carved if con.carved is not None
                                   else carve_flat(con, P, tets, nbr))
@@ -241,14 +285,20 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
     keep = label != -1
     t4 = time.perf_counter()
     improved = None
-    if _wants_improvement(quality):
-        if surface == "keep":
-            raise NotImplementedError("quality improvement with surface='keep' is not "
-                                      "built yet: the improvement splits facets")
+    # regional volume bounds (TetGen's region list with volume constraints)
+    reg_vol = None
+    if len(plc.regions):
+        rv = plc.regions[:, 4]
+        if np.any(np.isfinite(rv) & (rv > 0)):
+            reg_vol = np.where(label >= 0, rv[np.maximum(label, 0)], np.nan)
+    from .refine3d import small_input_angles
+    small = small_input_angles(plc, P, tets, keep, face_facet)
+    if _wants_improvement(quality) or reg_vol is not None:
         if con.reason is not None:
             raise InputError(f"boundary recovery is incomplete ({con.reason}); the "
                              "quality improvement needs a conforming mesh")
-        improved = _improve_plc(plc, P, tets, keep, face_facet, quality)
+        improved = _improve_plc(plc, P, tets, keep, face_facet, quality, reg_vol,
+                                keep_surface=(surface == "keep"), small_angles=small)
         # the improved mesh, in PLC numbering; carved already (inside tetrahedra only)
         P, tets, nbr = improved.points, improved.tets.astype(np.int64), improved.neighbors
         sub = {}
@@ -302,6 +352,19 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
                           "carve": t4 - t3}}
     if plc.report.get("duplicates"):
         report["duplicates"] = dict(plc.report["duplicates"])
+    inf = np.asarray(plc.input_facets, np.int64)
+
+    def in_facet(f):
+        i = np.flatnonzero(inf == f)
+        return int(i[0]) if len(i) else int(f)
+    dih, fa = small["dihedral"], small["facet"]
+    report["exempt"] = {
+        "dihedral_angles": {"count": len(dih), "smallest": min((x for *_, x in dih),
+                                                               default=None),
+                            "edges": [(int(out_id[a]), int(out_id[b]), x) for a, b, x in dih]},
+        "facet_angles": {"count": len(fa), "smallest": min((x for *_, x in fa), default=None),
+                         "corners": [(in_facet(f), int(out_id[v]), x) for f, v, x in fa]},
+        "tets": 0, "surface_keep": 0}
     if reg_report is not None:
         report["regions"] = reg_report
     if not complete:
@@ -316,6 +379,8 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
         imp = dict(improved.report)
         imp.pop("face_facets", None)
         report["improvement"] = imp
+        report["exempt"]["surface_keep"] = int(imp["exempt"]["surface_keep"])
+        report["exempt"]["tets"] = int(imp["exempt"]["input_angle_tets"])
         report["steiner"]["interior"] += int(imp.get("interior_points", 0))
         report["steiner"]["facets"] += int(imp.get("facet_points", 0))
         report["steiner"]["segments"] += int(imp.get("segment_points", 0))
@@ -323,7 +388,7 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
         if not improved.complete:
             report["reason"] = (f"{imp.get('still_bad')} tetrahedra still fail the quality "
                                 f"criteria (budget hit: {imp.get('budget_hit')}, targets "
-                                f"given up: {imp.get('exempt')})")
+                                f"given up: {imp['exempt']['given_up']})")
         trace_out = improved.trace
         # the improvement must keep the PLC; where rounding on facets and edges that are
         # not axis-parallel defeats it, say so instead of returning a mesh that looks right
@@ -340,10 +405,12 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
                    report=report, trace=trace_out)
 
 
-def _improve_plc(plc, P, tets, inside, face_facet, quality):
+def _improve_plc(plc, P, tets, inside, face_facet, quality, reg_vol=None,
+                 keep_surface=False, small_angles=None):
     """The 3D LEPP-Delaunay improvement (lepp.refine3d) of a conforming Delaunay
     tetrahedralization: the whole tetrahedralization, its inside mark and the facet
-    faces (each once) with their facet ids."""
+    faces (each once) with their facet ids; reg_vol (t,) the volume bound of each
+    tetrahedron's region (NaN: none) or None."""
     from .refine3d import improve_tets
     from .tet.recover import face_keys
     # the facet faces the domain sees: on the boundary of the inside tetrahedra or
@@ -357,4 +424,6 @@ def _improve_plc(plc, P, tets, inside, face_facet, quality):
     first = np.ones(len(key), bool)
     first[1:] = key[1:] != key[:-1]
     return improve_tets(P, tets, inside, tk[first], face_facet[rows[first], ks[first]],
-                        np.asarray(plc.facet_markers, np.int32), **quality)
+                        np.asarray(plc.facet_markers, np.int32), tet_max_volume=reg_vol,
+                        keep_surface=keep_surface, small_angles=small_angles, **quality)
+
