@@ -82,7 +82,8 @@ def rotated(name, seed):
     if kw0.get("holes") is not None:
         kw["holes"] = (np.asarray(kw0["holes"], float) @ R.T).tolist()
     if kw0.get("regions") is not None:
-        rg = np.asarray(kw0["regions"], float).copy()
+        # seeds and attributes only: a region's volume bound would start the improvement
+        rg = np.asarray(kw0["regions"], float)[:, :4].copy()
         rg[:, :3] = rg[:, :3] @ R.T
         kw["regions"] = rg.tolist()
     kw["facets"] = [dict(f, holes=(np.asarray(f["holes"], float) @ R.T).tolist())
