@@ -240,7 +240,7 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
     (tet/recover.Conformer), carving (tet/recover.carve)."""
     import time
     from .plc import validate
-    from .tet.recover import Conformer, carve
+    from .tet.recover import Conformer, carve, carve_flat
     if surface not in ("refine", "keep"):
         raise InputError(f"surface must be 'refine' or 'keep', got {surface!r}")
     t0 = time.perf_counter()
@@ -277,7 +277,11 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
     P = con.points()
     if bar is not None:
         bar.show("recovered", len(P), force=True)
-    label, face_facet = carve(plc, P, tets, nbr, con.subfaces)
+    # carving, and tetrahedra flat on a facet taken out of the domain (recover.carve_flat)
+    label, face_facet, _, flat = (con.carved if con.carved is not None
+                                  else carve_flat(con, P, tets, nbr))
+    flat = dict(flat)
+    flat.pop("internal_tets")
     keep = label != -1
     t4 = time.perf_counter()
     improved = None
@@ -341,8 +345,9 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
     complete = con.reason is None
     report = {"n_input": n_in, "n_tets": len(T), "n_faces": len(faces),
               "steiner": {"segments": int(np.sum(kinds == 0)), "facets": int(np.sum(kinds == 1)),
-                          "interior": 0},
+                          "interior": int(np.sum(kinds == 2))},
               "rounds": con.rounds, "face_facets": fac.astype(np.int32),
+              "flat_tets": flat,
               "seconds": {"validate": t1 - t0, "delaunay": t2 - t1, "recover": t3 - t2,
                           "carve": t4 - t3}}
     if plc.report.get("duplicates"):
@@ -376,7 +381,7 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
         report["improvement"] = imp
         report["exempt"]["surface_keep"] = int(imp["exempt"]["surface_keep"])
         report["exempt"]["tets"] = int(imp["exempt"]["input_angle_tets"])
-        report["steiner"]["interior"] = int(imp.get("interior_points", 0))
+        report["steiner"]["interior"] += int(imp.get("interior_points", 0))
         report["steiner"]["facets"] += int(imp.get("facet_points", 0))
         report["steiner"]["segments"] += int(imp.get("segment_points", 0))
         complete = complete and improved.complete

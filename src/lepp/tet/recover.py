@@ -28,6 +28,16 @@ and inserts a batch of points:
    is then split instead (Ruppert's rule).
 3. Carving (:func:`carve`): tetrahedra are flooded across faces that are not subfaces,
    from the hull (the exterior) and from the hole seeds; region seeds give attributes.
+4. Flat tetrahedra (:func:`carve_flat`, once every facet is recovered).  A tetrahedron
+   whose four vertices are on one facet (its PLC vertices, its segments' split points,
+   its Steiner points) has zero volume in exact geometry; rounding (a facet that is not
+   axis-parallel) gives it a positive one.  Inside the domain on a boundary facet, its
+   face marks are swapped (the other triangulation of the same planar piece becomes the
+   facet's subfaces) and it is carved away.  On an internal facet, and for four points
+   coplanar in exact geometry on no facet (q < FLAT_Q, no face on a facet), an interior
+   Steiner point inside its circumsphere removes it (``_internal_flat_points``).
+   Facet Steiner points closer than 1e-11 of the PLC's diameter are merged
+   (``_merge_points``: circumcentres of cocircular triangles differ by rounding).
 
 A facet found covered keeps its faces (``cache``) while it gets no new point and they
 all stay in the mesh, so later rounds skip it.  A facet planar only within the
@@ -57,6 +67,8 @@ from .mesh import FIRST, OUT, CT_SLOTS, grow
 from .delaunay import insertion_order, compact
 
 MAX_IDS = 1 << 21
+MAX_INTERIOR_ROUNDS = 8   # rounds of interior points against flat tetrahedra inside
+FLAT_Q = 1e-12            # q below this: a flat tetrahedron (coplanar points, rounded)
 MAX_ROUNDS = 2000   # each round inserts at least one point; this bounds the time too
 
 _EDGES = np.array([[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]], np.int64)
@@ -192,7 +204,7 @@ class Conformer:
         if self.n + self.max_steiner >= MAX_IDS:
             self.max_steiner = MAX_IDS - 1 - self.n
         self.coords = [P]               # blocks of coordinates: ids in order
-        self.steiner_kind = []          # per Steiner point: 0 segment, 1 facet
+        self.steiner_kind = []          # per Steiner point: 0 segment, 1 facet, 2 interior
         self.n_ids = self.n
         # internal engine vertex of every id (engine numbering is insertion order)
         self.vint = np.empty(self.n, np.int64)
@@ -238,12 +250,16 @@ class Conformer:
         self.version = np.zeros(nf, np.int64)   # bumped when a point joins the facet
         self.cache = {}                   # facet -> (version, its subfaces when covered)
         self.rounds = 0
+        self.interior_rounds = 0   # rounds that put points off flat tetrahedra (below)
+        self.carved = None         # carve_flat of the final mesh, when run() made it
         self.reason = None
         self.missing_segments = []
         self.missing_facets = []
         self.subfaces = None
         self.split_segs = set()
         self.flat_facets = set()   # facets seen with flat tetrahedra on them
+        # points closer than this are one point (Steiner points of a facet)
+        self.tol = 1e-11 * float(np.linalg.norm(P.max(axis=0) - P.min(axis=0)))
 
     # ---------------------------------------------------------------- coordinates
     def points(self):
@@ -566,7 +582,14 @@ class Conformer:
                 uncovered.append(f)
             if not uncovered:
                 self.subfaces = sub_faces
-                return tets, nbr
+                X = [] if self.keep else self._internal_flat_points(P, tets, nbr)
+                if not len(X) or self.n_ids - self.n + len(X) > self.max_steiner:
+                    return tets, nbr      # conforms (flat tetrahedra left are reported)
+                self.carved = None
+                self._add(np.asarray(X))
+                self.steiner_kind += [2] * len(X)
+                self.interior_rounds += 1
+                continue
             if self.keep:
                 self._fail_missing("surface='keep': the Delaunay tetrahedralization of the "
                                    "vertices does not conform", [], uncovered, tets, nbr, fk,
@@ -587,20 +610,22 @@ class Conformer:
                 self._fail_missing("no point found to recover the facets", [], uncovered,
                                    tets, nbr, fk, sub_faces)
                 return tets, nbr
-            # one point per distinct position
-            X = np.array([c for _, c in points])
-            _, first = np.unique(X, axis=0, return_index=True)
-            first = np.sort(first)
+            # one point per position: circumcentres of cocircular triangles coincide up
+            # to rounding, and points a few units in the last place apart would make
+            # flat tetrahedra (merged within self.tol; one that close to a vertex of
+            # its facet is dropped)
+            X, fs, first, rep = self._merge_points(points, P)
             if not self._budget(len(first), tets, nbr, fk, [], uncovered, sub_faces):
                 return tets, nbr
             before = self.n_ids
-            ids = self._add(X[first])
+            ids = self._add(X[first]) if len(first) else np.zeros(0, np.int64)
             self.steiner_kind += [1] * len(first)
-            new = 0
-            for j, v in zip(first.tolist(), ids.tolist()):
-                f = points[j][0]
-                if v >= before:
-                    new += 1
+            id_of = dict(zip(first.tolist(), ids.tolist()))
+            new = int(np.sum(ids >= before))
+            for j, r in enumerate(rep.tolist()):
+                if r < 0:
+                    continue
+                f, v = fs[j], id_of[r]
                 if v not in self.facet_points[f] and v not in set(self.facet_verts[f].tolist()):
                     self.facet_points[f].append(int(v))
                 self.dirty[f] = True
@@ -609,6 +634,93 @@ class Conformer:
                 self._fail_missing("facet recovery made no progress (the points it chose "
                                    "exist already)", [], uncovered, tets, nbr, fk, sub_faces)
                 return tets, nbr
+
+    def _internal_flat_points(self, P, tets, nbr):
+        """Interior Steiner points that break the flat tetrahedra left inside the domain.
+
+        carve_flat takes out the flat tetrahedra on boundary facets.  One on an internal
+        facet (the domain on both sides) cannot go: the regions would see two
+        triangulations of the facet.  Four points coplanar in exact geometry inside the
+        domain (a diagonal rectangle of a rotated box) give one too: q < FLAT_Q.  A
+        point x off its plane on the side of its circumcentre, at a quarter of its
+        longest edge from its centroid (or closer, down to 1 %, until x is inside the
+        domain), lies in its huge circumsphere, so inserting x removes it.  Nothing is
+        done when a flat tetrahedron with a face on a facet is left (two coplanar facets
+        sharing an edge, the planar quadrilaterals of a triangulated torus: the facets
+        need both triangles): points would not make the mesh free of them (measured on
+        the 24,000-facet torus: 31 points, 5,545 of 5,696 left, recovery 2.8 times
+        slower); carve_flat counts them ("other").  At most
+        MAX_INTERIOR_ROUNDS rounds; returns the points (list of (3,) arrays)."""
+        if self.interior_rounds >= MAX_INTERIOR_ROUNDS:
+            return []
+        self.carved = carved = carve_flat(self, P, tets, nbr)
+        label, face_facet, _, rep = carved
+        inside = np.flatnonzero(label != -1)
+        flat = inside[_q(P, tets[inside]) < FLAT_Q]
+        internal = [t for t, _ in rep["internal_tets"]]
+        on_facet = np.any(face_facet[flat] >= 0, axis=1) & ~np.isin(flat, internal)
+        if on_facet.any():
+            return []
+        bad = set(flat.tolist()) | set(internal)
+        out = []
+        for t in sorted(bad):
+            X = P[tets[t]]
+            c = X.mean(axis=0)
+            cc, r2 = _circumsphere(X)
+            F = X[OUT]
+            nf = np.cross(F[:, 1] - F[:, 0], F[:, 2] - F[:, 0])
+            nrm = nf[np.argmax((nf * nf).sum(1))]
+            nrm = nrm / np.linalg.norm(nrm)
+            side = 1.0 if (cc - c) @ nrm >= 0.0 else -1.0
+            L = float(np.sqrt(max(((X[i] - X[j]) ** 2).sum() for i in range(4)
+                                  for j in range(i))))
+            for d in (0.25, 0.1, 0.03, 0.01):
+                x = c + side * d * L * nrm
+                if ((x - cc) ** 2).sum() >= r2 * (1.0 - 1e-9):
+                    continue
+                u = locate_points(P, tets, x[None, :])[0]
+                if u >= 0 and label[u] != -1:
+                    out.append(x)
+                    break
+        if out:
+            out = list(np.unique(np.array(out), axis=0))
+        return out
+
+    def _merge_points(self, points, P):
+        """points: [(facet, x)].  Returns X (m, 3), their facets, the indices of the
+        points to insert (in order) and for each point the index of the one that stands
+        for it (-1: dropped, within self.tol of a vertex already on its facet)."""
+        X = np.array([c for _, c in points], np.float64)
+        fs = [int(f) for f, _ in points]
+        rep = np.arange(len(X))
+        tol2 = self.tol * self.tol
+        for f in sorted(set(fs)):
+            idx = [j for j in range(len(X)) if fs[j] == f]
+            V = self._facet_ids(f)[0]
+            Q = P[V]
+            for j in idx:
+                if len(Q) and np.min(((Q - X[j]) ** 2).sum(1)) <= tol2:
+                    rep[j] = -1
+            kept = []
+            for j in idx:
+                if rep[j] < 0:
+                    continue
+                for i in kept:
+                    if ((X[i] - X[j]) ** 2).sum() <= tol2:
+                        rep[j] = i
+                        break
+                else:
+                    kept.append(j)
+        # the same position on several facets: one point
+        own = np.flatnonzero(rep == np.arange(len(X)))
+        if len(own):
+            _, fi, inv = np.unique(X[own], axis=0, return_index=True, return_inverse=True)
+            to = own[fi][inv.reshape(-1)]
+            m = np.full(len(X), -1, np.int64)
+            m[own] = to
+            rep = np.where(rep >= 0, m[np.maximum(rep, 0)], -1)
+        first = np.unique(rep[rep >= 0])
+        return X, fs, first, rep
 
     def _budget(self, m, tets, nbr, fk, segs, facets=(), sub_faces=None):
         if self.n_ids - self.n + m <= self.max_steiner:
@@ -685,3 +797,165 @@ def carve(plc, P, tets, nbr, subfaces):
     label[label == -1] = -2
     label[label == REMOVED] = -1
     return label, face_facet
+
+
+# --------------------------------------------------------------------------- flat tets
+def _decode_faces(K):
+    """Rows (a < b < c) of face keys."""
+    K = np.asarray(K, np.int64)
+    m = (np.int64(1) << 21) - 1
+    return np.column_stack([K >> 42, (K >> 21) & m, K & m])
+
+
+def vertex_facet_keys(con):
+    """Sorted keys ``v * nf + f`` of every (id v, facet f) with v on f: the facet's PLC
+    vertices (its rings), the split points of its segments, its own Steiner points."""
+    plc = con.plc
+    nf = plc.n_facets
+    ro = np.asarray(plc.ring_offsets, np.int64)
+    fr = np.asarray(plc.facet_rings, np.int64)
+    ring_of = np.repeat(np.arange(len(ro) - 1), np.diff(ro))
+    facet_of_ring = np.repeat(np.arange(nf), np.diff(fr))
+    parts = [np.asarray(plc.ring_vertices, np.int64) * nf + facet_of_ring[ring_of]]
+    for s in sorted(con.split_segs):
+        ids = np.array([v for _, v in con.chains[s][1:-1]], np.int64)
+        for f in set(con.seg_facets[s]):
+            parts.append(ids * nf + f)
+    for f, pts in enumerate(con.facet_points):
+        if pts:
+            parts.append(np.array(pts, np.int64) * nf + f)
+    return np.unique(np.concatenate(parts))
+
+
+def flat_tets(K, nf, tets, which):
+    """(tet, facet) pairs among the tetrahedra `which` (indices) whose four vertices are
+    all on one facet (K: vertex_facet_keys); a tetrahedron on several (coplanar)
+    facets appears once per facet."""
+    which = np.asarray(which, np.int64)
+    if len(which) == 0 or len(K) == 0:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    v0 = tets[which, 0].astype(np.int64)
+    lo = np.searchsorted(K, v0 * nf)
+    hi = np.searchsorted(K, (v0 + 1) * nf)
+    cnt = hi - lo
+    rep = np.repeat(np.arange(len(which)), cnt)
+    pos = np.repeat(lo - np.cumsum(cnt) + cnt, cnt) + np.arange(int(cnt.sum()))
+    f = K[pos] - v0[rep] * nf
+    t = which[rep]
+    ok = np.ones(len(t), bool)
+    for j in (1, 2, 3):
+        ok &= _member(K, tets[t, j].astype(np.int64) * nf + f)
+    return t[ok], f[ok]
+
+
+def _q(P, T):
+    """The paper's q = 6 sqrt(2) V / L_max^3 of the tetrahedra T (m, 4), floating point
+    (lepp.quality's measure; the tet layer does not import it)."""
+    X = P[np.asarray(T, np.int64)]
+    V = np.abs(np.einsum("ij,ij->i", np.cross(X[:, 1] - X[:, 0], X[:, 2] - X[:, 0]),
+                         X[:, 3] - X[:, 0])) / 6.0
+    L2 = np.max(np.stack([((X[:, i] - X[:, j]) ** 2).sum(1) for i, j in _EDGES.tolist()]),
+                axis=0)
+    return 6.0 * np.sqrt(2.0) * V / np.maximum(L2, 1e-300) ** 1.5
+
+
+def _circumsphere(X):
+    """Centre and squared radius of the sphere through the four points X (4, 3)."""
+    A = 2.0 * (X[1:] - X[0])
+    b = (X[1:] ** 2).sum(1) - (X[0] ** 2).sum()
+    try:
+        c = np.linalg.solve(A, b)
+    except np.linalg.LinAlgError:
+        return X.mean(axis=0), np.inf
+    return c, float(((c - X[0]) ** 2).sum())
+
+
+def _area2(U, F):
+    """Twice the unsigned areas of the 2D triangles F (rows of indices into U)."""
+    a, b, c = U[F[:, 0]], U[F[:, 1]], U[F[:, 2]]
+    return np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) -
+                  (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+
+
+def carve_flat(con, P, tets, nbr, max_passes=64):
+    """carve(), then take out of the domain every tetrahedron whose four vertices lie on
+    one facet F (zero volume in exact geometry: between two triangulations of a piece
+    of F, which a facet planar only within rounding can carry; it is positive in the
+    computed coordinates, so the Delaunay tetrahedralization keeps it).
+
+    Such a tetrahedron t inside the domain, with faces marked as F's subfaces and only
+    removed tetrahedra (or the hull) across them, is the boundary's business: its faces
+    on F are two triangulations of the same planar piece (of equal area)::
+
+            above (removed)                      above (removed)
+        ===a=========c===  F's subfaces       ---a---------c---
+            \\  t   /         (marked)            \\  t   /       t removed
+             \\    /                               \\    /
+        ------b--d-------  t's other faces    ====b==d=======  now F's subfaces
+            below (inside)                      below (inside)
+
+    so its marked faces are unmarked and its other faces become F's subfaces (the area
+    of F covered does not change), and the next carve floods it from outside.  A stack
+    of them goes one per pass.  A flat tetrahedron with inside tetrahedra across its
+    marked faces sits on an internal facet (the domain on both sides) and stays; one
+    whose two triangulations do not cover the same area (in the facet's frame, to
+    1e-9 relative) stays too.  Both are counted in the report.
+
+    Returns label, face_facet (as carve), the subfaces after the swaps and a report
+    {"removed", "internal", "kept", "other": tetrahedra left inside with q < FLAT_Q on
+    no single facet, "passes", "internal_tets": [(tet, facet)]}.
+    """
+    plc = con.plc
+    nf = plc.n_facets
+    sub = {f: np.asarray(G, np.int64) for f, G in con.subfaces.items()}
+    K = vertex_facet_keys(con)
+    removed, status = set(), {}
+    passes = 0
+    label, face_facet = carve(plc, P, tets, nbr, sub)
+    nbr = np.asarray(nbr, np.int64)
+    while passes < max_passes:
+        inside = np.flatnonzero(label != -1)
+        T, Fa = flat_tets(K, nf, tets, inside)
+        if len(T) == 0:
+            break
+        passes += 1
+        keys = {}
+        changed = False
+        for t, f in zip(T.tolist(), Fa.tolist()):
+            if t in removed:
+                continue
+            if f not in keys:
+                keys[f] = set(face_keys(sub.get(f, np.zeros((0, 3), np.int64))).tolist())
+            S = keys[f]
+            fk = face_keys(tets[t][OUT]).tolist()
+            marked = np.array([k in S for k in fk])
+            if not marked.any():
+                continue            # below another flat tetrahedron: a later pass
+            across = nbr[t][marked]
+            if np.any((across >= 0) & (label[np.maximum(across, 0)] != -1)):
+                status[t] = ("internal", f)
+                continue
+            U = con._uv(P[tets[t]], f)
+            A = _area2(U, OUT)
+            if abs(A[marked].sum() - A[~marked].sum()) > 1e-9 * A.sum():
+                status[t] = ("kept", f)
+                continue
+            S.symmetric_difference_update(fk)
+            removed.add(t)
+            changed = True
+        if not changed:
+            break
+        for f, S in keys.items():
+            sub[f] = _decode_faces(sorted(S)) if S else np.zeros((0, 3), np.int64)
+        label, face_facet = carve(plc, P, tets, nbr, sub)
+    T, Fa = flat_tets(K, nf, tets, np.flatnonzero(label != -1))
+    left = {}
+    for t, f in zip(T.tolist(), Fa.tolist()):
+        left[t] = status.get(t, ("kept", f))
+    internal = [(t, f) for t, (s, f) in sorted(left.items()) if s == "internal"]
+    ins = np.flatnonzero(label != -1)
+    other = int(np.sum(_q(P, tets[ins]) < FLAT_Q)) - len(left)
+    rep = {"removed": len(removed), "internal": len(internal),
+           "kept": len(left) - len(internal), "other": other, "passes": passes,
+           "internal_tets": internal}
+    return label, face_facet, sub, rep
