@@ -4,6 +4,7 @@ The Python driver owns capacities; the kernels (lepp.tri) work in place on flat 
 and return result codes.
 """
 import math
+import time as _time
 
 import numpy as np
 
@@ -33,6 +34,7 @@ MIN_EXTENT = 1e-60
 # small inputs
 _MIN = np.minimum.reduce
 _MAX = np.maximum.reduce
+_INT64_MAX = int(np.iinfo(np.int64).max)
 
 
 # --------------------------------------------------------------------------- cleaning
@@ -734,6 +736,13 @@ def triangulate(vertices, segments=None, holes=None, *, regions=None, segment_ma
     (scale such an input up by a power of two).  `max_area`, `size` and regional area
     bounds are scaled with the input.
     """
+    if (size is None and regions is None and callback is None and not progress and
+            not trace and not _drv.tiny_buffers()):
+        mesh = _small_path(vertices, segments, holes, segment_markers, min_angle, max_area,
+                           max_aspect, max_vertices, max_triangles, variant, point,
+                           criterion, split_segments)
+        if mesh is not None:
+            return mesh
     refine, opts = resolve_options(min_angle=min_angle, max_area=max_area, size=size,
                                    max_aspect=max_aspect, regions=regions,
                                    variant=variant, point=point, criterion=criterion,
@@ -768,6 +777,157 @@ def triangulate(vertices, segments=None, holes=None, *, regions=None, segment_ma
     else:
         mesh = to_trimesh(st)
     return _in_input_units(mesh, xy, s)
+
+
+# --------------------------------------------------------------------------- small inputs
+_VARIANT_CODES = {None: 0, "ordered": 0, "non-ordered": 1}   # all-triangles: general path
+_POINT_CODES = {None: 0, "midpoint": 0, "centroid": 1, "offcenter": 2}
+_CRITERIA_OK = (None, "angle", "aspect")
+_SPLIT_CODES = {"all": 0, "interior": 1, "none": 2}
+_MIN_ASPECT = 4.0 / math.sqrt(3.0)
+
+
+def _real(v):
+    """v as a float if it is a plain real number (int or float, not bool), else None."""
+    t = type(v)
+    if t is float or t is int or isinstance(v, float):
+        return float(v)
+    return None
+
+
+def _small_path(vertices, segments, holes, segment_markers, min_angle, max_area,
+                max_aspect, max_vertices, max_triangles, variant, point, criterion,
+                split_segments):
+    """The mesh of a small clean input by one compiled call (tri/small.py), or None:
+    then the general path runs on the same arguments (so that whatever it reports,
+    repairs or raises stays as it was).  Covered: up to tri/small.MAX_SMALL vertices and
+    segments given as arrays (or nested lists) of numbers, hole seed points, segment
+    markers, min_angle, max_area, max_aspect, the budgets, the ordered and non-ordered
+    variants, every point rule and criterion, split_segments.  Not covered (general
+    path): regions, size, trace, progress, callback, hole rings, the all-triangles
+    variant, and every input the general path would repair or reject."""
+    from .tri import small
+    # the options, checked as options.check_options would accept them
+    var = _VARIANT_CODES.get(variant, -1) if variant is None or type(variant) is str else -1
+    pt = _POINT_CODES.get(point, -1) if point is None or type(point) is str else -1
+    keep = _SPLIT_CODES.get(split_segments, -1) if type(split_segments) is str else -1
+    if var < 0 or pt < 0 or keep < 0 or not (criterion is None or
+                                              (type(criterion) is str and
+                                               criterion in _CRITERIA_OK)):
+        return None
+    refine = min_angle is not None or max_area is not None or max_aspect is not None
+    if not refine and (variant is not None or point is not None or criterion is not None or
+                       max_vertices is not None or max_triangles is not None):
+        return None               # an InputError of the general path
+    if min_angle is not None:
+        e = _real(min_angle)
+        if e is None or not 0.0 < e <= 34.0:
+            return None
+    if max_area is not None:
+        a = _real(max_area)
+        if a is None or not (a > 0.0 and math.isfinite(a)):
+            return None
+    if max_aspect is not None:
+        r = _real(max_aspect)
+        if r is None or not (r >= _MIN_ASPECT and math.isfinite(r)) or criterion == "aspect":
+            return None
+    for b in (max_vertices, max_triangles):
+        if b is not None and not (type(b) is int and b >= 1):
+            return None
+    # the arrays
+    try:
+        xy = np.asarray(vertices, dtype=np.float64)
+        if segments is None:
+            seg = np.zeros((0, 2), np.int64)
+        else:
+            seg = np.asarray(segments)
+            if seg.size == 0:
+                seg = np.zeros((0, 2), np.int64)
+            elif seg.dtype.kind not in "iu" or seg.ndim != 2 or seg.shape[1] != 2:
+                return None
+            else:
+                seg = seg.astype(np.int64)     # a copy: C order, int64
+        if holes is None:
+            seeds = np.zeros((0, 2))
+        else:
+            seeds = holes if isinstance(holes, np.ndarray) else np.asarray(holes)
+            if seeds.dtype.kind not in "iuf" or seeds.ndim != 2 or seeds.shape[1] != 2:
+                return None
+            seeds = np.ascontiguousarray(seeds, dtype=np.float64)
+        if segment_markers is None:
+            markers = np.ones(len(seg), np.int32)
+        else:
+            markers = np.ascontiguousarray(
+                np.asarray(segment_markers).reshape(-1).astype(np.int32))
+            if len(markers) != len(seg):
+                return None
+    except (TypeError, ValueError, OverflowError):
+        return None
+    if xy.ndim != 2 or xy.shape[1] != 2:
+        return None
+    n = len(xy)
+    if not 3 <= n <= small.MAX_SMALL or len(seg) > small.MAX_SMALL:
+        return None
+    if not xy.flags.c_contiguous:
+        xy = np.ascontiguousarray(xy)
+    if not refine:
+        code, pts, tri, nb, sg, sm, unused = small.small_cdt(xy, seg, seeds, markers, 0)
+        if code != OK:
+            return None
+        report = {}
+        if len(unused):
+            report["vertices_outside_domain"] = unused.tolist()
+        return TriMesh(pts, tri, sg, sm, nb, None, True, report, None)
+    from .refine2d import shape_bounds, SAFETY_VERTICES
+    from .tri.criteria import EXEMPT_CAUSES, SHELL_ANGLE
+    crit = "angle" if criterion is None else criterion
+    s2b, aspb, ex_rad, e_deg = shape_bounds(min_angle, crit, max_aspect)
+    if var == 0 and pt == 2:
+        var = 3
+    centroid = float(pt) + (ex_rad if pt == 2 else 0.0)
+    max_v = SAFETY_VERTICES + SUPER if max_vertices is None else max_vertices + SUPER
+    max_t = _INT64_MAX if max_triangles is None else max_triangles
+    spare = _drv.SMALL_SPARE if n <= _drv.SMALL_INPUT else 0
+    t0 = _time.perf_counter()
+    (code, pts, tri, nb, sg, sm, unused, stats, amin, amin_ok, bad, exo,
+     cause) = small.small_refine(xy, seg, seeds, markers, spare, float(s2b), float(aspb),
+                                 float(ex_rad), keep, var, centroid, float(e_deg),
+                                 -1.0 if max_area is None else float(max_area), max_v,
+                                 max_t, math.radians(SHELL_ANGLE))
+    if code != OK:
+        return None
+    seconds = _time.perf_counter() - t0
+    inserted, nbad, nex, given_up, flips, budget = stats.tolist()
+    exo_l = exo.tolist()
+    if nex:
+        causes = cause.tolist()
+        by = {name: [i for i, c in zip(exo_l, causes) if c == code_]
+              for code_, name in EXEMPT_CAUSES.items()}
+    else:
+        by = {name: [] for name in EXEMPT_CAUSES.values()}
+    report = {
+        "min_angle": float(amin),
+        "min_angle_non_exempt": float(amin_ok),
+        "inserted": inserted,
+        "still_bad": nbad,
+        "small_input_angle_triangles": exo_l,
+        "exempt": {name: len(ids) for name, ids in by.items()},
+        "exempt_triangles": by,
+        "targets_given_up": given_up,
+        "final_flips": flips,
+        "seconds": seconds,
+    }
+    reason = "budget" if budget else None
+    if nbad == 0 and reason in ("budget", None):
+        reason = None
+    if reason is None and nbad:
+        reason = "stalled: some targets could not be improved"
+    report["stopped"] = reason or "done"
+    if nbad:
+        report["bad_triangles"] = bad.tolist()
+    if len(unused):
+        report["vertices_outside_domain"] = unused.tolist()
+    return TriMesh(pts, tri, sg, sm, nb, None, nbad == 0 and reason is None, report, None)
 
 
 def _scale_area(a, s):
