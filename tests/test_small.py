@@ -153,3 +153,215 @@ def test_small_input_errors_unchanged():
         lepp.triangulate(xy, min_angle=40)
     m = lepp.triangulate(xy, [[0, 1], [1, 0], [1, 2], [2, 0], [2, 2]])
     assert m.report["repeated_segments"] == [1] and m.report["zero_length_segments"] == [4]
+
+
+# ---------------------------------------------------------------- the fused entries
+# tri/small.py runs the whole pipeline of a small clean input in one compiled call; on
+# anything else mesh2d.triangulate falls back to the general path.  Both must give the
+# same meshes, reports and errors.
+def _general(monkeypatch):
+    monkeypatch.setattr(M, "_small_path", lambda *a, **k: None)
+
+
+def _same(a, b):
+    assert digest(a) == digest(b)
+    assert a.complete == b.complete
+    ra = {k: v for k, v in a.report.items() if k != "seconds"}
+    rb = {k: v for k, v in b.report.items() if k != "seconds"}
+    assert ra == rb
+    assert (a.trace is None) == (b.trace is None)
+    if a.trace is not None:
+        assert all(np.array_equal(a.trace[k], b.trace[k]) for k in b.trace)
+    for x, y in ((a.points, b.points), (a.triangles, b.triangles), (a.segments, b.segments),
+                 (a.segment_markers, b.segment_markers), (a.neighbors, b.neighbors)):
+        assert x.dtype == y.dtype and x.shape == y.shape
+
+
+def _random_pslg(rng):
+    """A random small PSLG: a star-shaped ring (regular, jittered or rectilinear-ish),
+    sometimes a hole ring inside it with its seed, sometimes free interior vertices, or
+    a plain point cloud (convex hull); scaled and shifted."""
+    kind = rng.integers(0, 5)
+    n = int(rng.integers(3, 90))
+    a = np.sort(rng.uniform(0.0, 2.0 * np.pi, n)) if kind == 1 else \
+        np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    r = 1.0 + (0.0 if kind == 0 else 0.3) * rng.uniform(-1.0, 1.0, n)
+    xy = np.c_[r * np.cos(a), r * np.sin(a)]
+    if kind == 2:
+        xy = np.round(xy * 8.0) / 8.0          # cocircular and collinear runs, maybe repeats
+    seg = np.c_[np.arange(n), (np.arange(n) + 1) % n]
+    holes = None
+    if kind == 3:
+        k = int(rng.integers(3, 12))
+        b = np.linspace(0.0, 2.0 * np.pi, k, endpoint=False)
+        inner = 0.3 * np.c_[np.cos(b), np.sin(b)]
+        seg = np.vstack([seg, n + np.c_[np.arange(k), (np.arange(k) + 1) % k]])
+        xy = np.vstack([xy, inner])
+        holes = np.array([[0.01, -0.005]])
+    if kind == 4:
+        xy = rng.random((n, 2))
+        seg = None if rng.random() < 0.5 else np.array([[0, 1], [2, 3]])   # may cross
+    elif rng.random() < 0.3:
+        xy = np.vstack([xy, 0.2 * rng.uniform(-1.0, 1.0, (int(rng.integers(1, 10)), 2))])
+    scale = 2.0 ** rng.integers(-30, 30) * rng.uniform(0.5, 2.0)
+    xy = xy * scale + rng.uniform(-1.0, 1.0, 2) * scale * 10.0 ** rng.integers(0, 4)
+    if holes is not None:
+        holes = holes * scale + (xy[n:].mean(axis=0) - 0.0 * holes)
+    return xy, seg, holes, scale
+
+
+_OPTS = [{}, {"min_angle": 30}, {"min_angle": 25}, {"min_angle": 20, "variant": "non-ordered"},
+         {"min_angle": 28, "point": "centroid"}, {"min_angle": 30, "point": "offcenter"},
+         {"min_angle": 22, "criterion": "aspect"}, {"max_aspect": 3.0},
+         {"min_angle": 30, "max_vertices": 60}, {"min_angle": 30, "split_segments": "interior"},
+         {"min_angle": 25, "split_segments": "none"}, {"max_area": "rel"},
+         {"min_angle": 30, "max_area": "rel", "max_triangles": 500}]
+
+
+@pytest.mark.parametrize("seed", range(60))
+def test_fused_equals_general_on_random_inputs(monkeypatch, seed):
+    rng = np.random.default_rng(1000 + seed)
+    xy, seg, holes, scale = _random_pslg(rng)
+    markers = None if seg is None or rng.random() < 0.5 else \
+        rng.integers(1, 9, len(seg)).astype(np.int32)
+    for opts in _OPTS[seed % 3::3] + ([_OPTS[0]] if seed % 3 else []):
+        opts = dict(opts)
+        if opts.get("max_area") == "rel":
+            opts["max_area"] = 0.01 * scale * scale
+        taken = {}
+        orig = M._small_path
+
+        def spy(*a):
+            taken["mesh"] = orig(*a)
+            return taken["mesh"]
+        monkeypatch.setattr(M, "_small_path", spy)
+        try:
+            fast = lepp.triangulate(xy, seg, holes, segment_markers=markers, **opts)
+        except lepp.InputError as exc:
+            fast = exc
+        _general(monkeypatch)
+        try:
+            ref = lepp.triangulate(xy, seg, holes, segment_markers=markers, **opts)
+        except lepp.InputError as exc:
+            ref = exc
+        monkeypatch.undo()
+        if isinstance(ref, Exception):
+            assert type(fast) is type(ref) and str(fast) == str(ref)
+            assert taken["mesh"] is None
+            continue
+        _same(fast, ref)
+        if ref.report.get("duplicates") is None and "crossing_vertices" not in ref.report:
+            # clean input: the fused path made it (not the fallback)
+            assert taken["mesh"] is not None, opts
+
+
+def test_fused_path_is_taken_and_falls_back(monkeypatch):
+    """Clean inputs take the fused path; what the general path repairs, reports or
+    rejects falls back to it (the same result or error)."""
+    seen = []
+    orig = M._small_path
+
+    def spy(*a):
+        r = orig(*a)
+        seen.append(r is not None)
+        return r
+    monkeypatch.setattr(M, "_small_path", spy)
+    sq = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0], [1.5, 1.0], [2.5, 1.0],
+                   [2.5, 2.0], [1.5, 2.0]])
+    ring = [[0, 1], [1, 2], [2, 3], [3, 0], [4, 5], [5, 6], [6, 7], [7, 4]]
+    lepp.triangulate(sq, ring, [[2.0, 1.5]], min_angle=30)
+    lepp.triangulate(sq, ring, np.array([[2.0, 1.5]]))
+    lepp.triangulate(sq.tolist(), ring)
+    assert seen == [True, True, True]
+    seen.clear()
+    cases = [
+        (np.vstack([sq, sq[:1]]), ring, None, {}),                 # a duplicate vertex
+        (sq, ring + [[0, 2], [1, 3]], None, {}),                   # crossing segments
+        (sq, ring + [[1, 0]], None, {}),                           # a repeated segment
+        (sq, ring, [[9.0, 9.0]], {}),                              # hole seed outside
+        (sq, ring, [[1.5, 1.0]], {}),                              # hole seed on a vertex
+        (sq, ring, None, {"min_angle": 30, "variant": "all-triangles"}),
+        (sq, ring, None, {"min_angle": 30, "trace": True}),
+        (sq, ring, None, {"min_angle": 40}),                       # an option error
+        (sq, ring, None, {"variant": "ordered"}),                  # no criterion
+        (sq, [[0, 1], [1, 9]], None, {}),                          # index out of range
+        (np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]), None, None, {}),   # collinear
+    ]
+    for xy, sg, holes, opts in cases:
+        try:
+            fast = lepp.triangulate(xy, sg, holes, **opts)
+        except lepp.InputError as exc:
+            fast = exc
+        monkeypatch.setattr(M, "_small_path", lambda *a, **k: None)
+        try:
+            ref = lepp.triangulate(xy, sg, holes, **opts)
+        except lepp.InputError as exc:
+            ref = exc
+        monkeypatch.setattr(M, "_small_path", spy)
+        if isinstance(ref, Exception):
+            assert type(fast) is type(ref) and str(fast) == str(ref)
+        else:
+            _same(fast, ref)
+    assert not any(seen)
+
+
+def test_fused_large_input_not_taken(monkeypatch):
+    from lepp.tri import small
+    n = small.MAX_SMALL + 1
+    a = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    xy = np.c_[np.cos(a), np.sin(a)]
+    called = []
+    monkeypatch.setattr(small, "small_cdt", lambda *a: called.append(1))
+    m = lepp.triangulate(xy, np.c_[np.arange(n), (np.arange(n) + 1) % n])
+    assert len(m.triangles) == n - 2 and not called
+
+
+def test_fused_grows_its_buffers(monkeypatch):
+    """A refinement that outgrows the fused entry's first arrays (a small area bound:
+    thousands of triangles) grows them inside the call, and gives the general path's
+    mesh."""
+    a = np.linspace(0.0, 2.0 * np.pi, 30, endpoint=False)
+    xy = np.c_[np.cos(a), np.sin(a)]
+    seg = np.c_[np.arange(30), (np.arange(30) + 1) % 30]
+    fast = lepp.triangulate(xy, seg, min_angle=30, max_area=2e-4)
+    assert len(fast.triangles) > 8000
+    _general(monkeypatch)
+    _same(fast, lepp.triangulate(xy, seg, min_angle=30, max_area=2e-4))
+
+
+def test_fused_uncompiled_equals_compiled():
+    """The fused entries run as Python (NUMBA_DISABLE_JIT=1, as on a cold cache with
+    LEPP_JIT=auto) and give the compiled general path's meshes."""
+    import os
+    import subprocess
+    import sys
+    code = (
+        "import json, sys, numpy as np; sys.path.insert(0, %r); import test_small as T\n"
+        "print(json.dumps(T._fused_digests()))" % os.path.dirname(__file__))
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1")
+    res = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                         text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-2000:]
+    import json
+    python = json.loads(res.stdout.strip().splitlines()[-1])
+    orig = M._small_path
+    M._small_path = lambda *a, **k: None
+    try:
+        general = _fused_digests(check_taken=False)
+    finally:
+        M._small_path = orig
+    assert python == general
+
+
+def _fused_digests(check_taken=True):
+    out = []
+    for xy, seg, holes in _small_inputs():
+        for opts in ({}, {"min_angle": 30}, {"min_angle": 25, "max_area": 0.05,
+                                             "variant": "non-ordered"}):
+            if check_taken:
+                assert M._small_path(xy, seg, holes, None, opts.get("min_angle"),
+                                     opts.get("max_area"), None, None, None,
+                                     opts.get("variant"), None, None, "all") is not None
+            m = lepp.triangulate(xy, seg, holes, **opts)
+            out.append([digest(m), m.report.get("inserted"), m.complete])
+    return out

@@ -15,7 +15,8 @@ the frozen hashes of tests/test_kernels.py hold):
       hole seeds (options.check_seeds)
       bounding triangle, Hilbert order (delaunay.insertion_order), insert_vertices
       convex hull (hull_candidates, convex_hull)
-      segment checks: indices, zero length, repeats, crossings (segment_crossings)
+      segment checks: indices, zero length, repeats, crossings (the test of
+        crossings.segment_crossings, by a sweep)
       insert_segments (hull edges, then the segments), count_inverted
       carving (outer_triangles, flood, hole seeds, finish_carving)
       [refinement: start_refinement's arrays, the area bound, find_apexes, presizing,
@@ -44,7 +45,7 @@ from .state import Mesh, Marks, Queues, Trace, Bounds
 from .delaunay import (hilbert_keys, init_bounding, insert_vertices, locate, locate_scan,
                        count_inverted, legalize_all, lawson)
 from .hull import convex_hull, hull_candidates
-from .crossings import segment_crossings
+from ..predicates import orient2d
 from .recover import insert_segments, N_ST, ST_FROM, ST_LAWSON
 from .carve import flood, outer_triangles, finish_carving, compact
 from . import refine as K
@@ -87,6 +88,46 @@ def _grow2(a, n, fill):
 def _empty_mesh():
     return Mesh(np.zeros((0, 2)), np.zeros(0, np.int32), np.zeros(0, np.int32),
                 np.zeros(0, np.int32), np.zeros(0, np.int32), np.zeros(0, np.uint8))
+
+
+@njit
+def _any_crossing(xy, seg):
+    """Whether crossings.segment_crossings(xy, seg) finds a proper crossing: the same
+    exact test (bounding boxes, no shared endpoint, strict orientations on both
+    segments) over the pairs of a sweep in x, which on a few hundred segments costs less
+    than segment_crossings' grid; stops at the first crossing."""
+    s = seg.shape[0]
+    minx = np.empty(s)
+    maxx = np.empty(s)
+    for k in range(s):
+        minx[k] = min(xy[seg[k, 0], 0], xy[seg[k, 1], 0])
+        maxx[k] = max(xy[seg[k, 0], 0], xy[seg[k, 1], 0])
+    order = np.argsort(minx)
+    for ii in range(s):
+        i = order[ii]
+        a = seg[i, 0]
+        b = seg[i, 1]
+        lo_y = min(xy[a, 1], xy[b, 1])
+        hi_y = max(xy[a, 1], xy[b, 1])
+        for jj in range(ii + 1, s):
+            j = order[jj]
+            if minx[j] > maxx[i]:
+                break
+            cc = seg[j, 0]
+            d = seg[j, 1]
+            if min(xy[cc, 1], xy[d, 1]) > hi_y or max(xy[cc, 1], xy[d, 1]) < lo_y:
+                continue
+            if cc == a or cc == b or d == a or d == b:
+                continue
+            o1 = orient2d(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[cc, 0], xy[cc, 1])
+            o2 = orient2d(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[d, 0], xy[d, 1])
+            if not ((o1 > 0.0 and o2 < 0.0) or (o1 < 0.0 and o2 > 0.0)):
+                continue
+            o3 = orient2d(xy[cc, 0], xy[cc, 1], xy[d, 0], xy[d, 1], xy[a, 0], xy[a, 1])
+            o4 = orient2d(xy[cc, 0], xy[cc, 1], xy[d, 0], xy[d, 1], xy[b, 0], xy[b, 1])
+            if (o3 > 0.0 and o4 < 0.0) or (o3 < 0.0 and o4 > 0.0):
+                return True
+    return False
 
 
 @njit
@@ -249,7 +290,7 @@ def _cdt(xy_in, seg_in, seeds_in, markers, spare):
     hull = convex_hull(P, lex)
     if hull.shape[0] < 3:
         return nothing
-    if ns > 1 and segment_crossings(xy, seg)[0].shape[0] > 0:
+    if ns > 1 and _any_crossing(xy, seg):
         return nothing           # split at the crossings by the general path
     no_segments = ns == 0
     k_h = hull.shape[0]
@@ -439,7 +480,8 @@ def small_refine(xy_in, seg_in, seeds_in, markers, spare, s2b, aspb, ex_rad, kee
     CT[K.N_V] = n_v
     n_alive = 0
     for t in range(n_tri):
-        n_alive += ALIVE[t]
+        if ALIVE[t] != 0:       # not += ALIVE[t]: uncompiled, that sum is a uint8
+            n_alive += 1
     CT[K.N_ALIVE] = n_alive
     T = Trace(np.empty((1, 5)), np.empty(1), np.empty(1, np.int32), np.empty(1, np.int64),
               np.zeros(4, np.int64))
@@ -606,7 +648,8 @@ def small_refine(xy_in, seg_in, seeds_in, markers, spare, s2b, aspb, ex_rad, kee
     alive_ids = np.empty(n_tri, np.int64)
     c = -1
     for t in range(n_tri):
-        c += ALIVE[t]
+        if ALIVE[t] != 0:
+            c += 1
         alive_ids[t] = c
     if nex:
         keep_alive = np.empty(n_tri, np.uint8)
