@@ -171,7 +171,10 @@ COLD_CPU_SECONDS = 30   # CPU time of the quick start's cold first mesh in one p
 HELPER_GROUPS = {
     "refine": ["lepp.tri.refine.find_apexes", "lepp.tri.refine.fill_queue",
                "lepp.tri.refine.refine_kernel", "lepp.tri.delaunay.legalize_all",
-               "lepp.tri.refine.scan_bad", "lepp.tri.refine.quality_summary"],
+               "lepp.tri.refine.scan_bad", "lepp.tri.refine.quality_summary",
+               # the fused small-input refinement (tri/small.py), which calls the above:
+               # last, so that it loads them from the cache the helper has just filled
+               "lepp.tri.small.small_refine"],
 }
 _state = {"noticed": False, "decided": False, "procs": [], "started": 0}
 _lock = threading.RLock()   # first calls from several threads: one notice, one helper;

@@ -127,8 +127,18 @@ def background(parts):
 
 def current_signatures():
     """{kernel name: [argument types, ...]} of the helper groups' kernels after the
-    workload has run in this process."""
+    workload has run in this process: once as it runs (small inputs: the fused entries
+    of tri/small.py, whose callees do not list the types they were compiled for when
+    the entry loads from the cache), once through the general drivers (every kernel
+    called from Python)."""
+    import lepp.mesh2d
     _workload()
+    fused = lepp.mesh2d._small_path
+    lepp.mesh2d._small_path = lambda *a, **k: None
+    try:
+        _workload()
+    finally:
+        lepp.mesh2d._small_path = fused
     out = {}
     for names in HELPER_GROUPS.values():
         for name in names:
