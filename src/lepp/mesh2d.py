@@ -871,7 +871,8 @@ def _small_path(vertices, segments, holes, segment_markers, min_angle, max_area,
     if not xy.flags.c_contiguous:
         xy = np.ascontiguousarray(xy)
     if not refine:
-        code, pts, tri, nb, sg, sm, unused = small.small_cdt(xy, seg, seeds, markers, 0)
+        code, _, _, _, _, _, pts, tri, nb, sg, sm, unused = small.small_cdt(
+            xy, seg, seeds, markers, 0, True)
         if code != OK:
             return None
         report = {}
@@ -889,11 +890,15 @@ def _small_path(vertices, segments, holes, segment_markers, min_angle, max_area,
     max_t = _INT64_MAX if max_triangles is None else max_triangles
     spare = _drv.SMALL_SPARE if n <= _drv.SMALL_INPUT else 0
     t0 = _time.perf_counter()
+    code, s, st, n_tri, seg_ends, seg_marker = small.small_cdt(xy, seg, seeds, markers, spare,
+                                                               False)[:6]
+    if code != OK:
+        return None
     (code, pts, tri, nb, sg, sm, unused, stats, amin, amin_ok, bad, exo,
-     cause) = small.small_refine(xy, seg, seeds, markers, spare, float(s2b), float(aspb),
-                                 float(ex_rad), keep, var, centroid, float(e_deg),
-                                 -1.0 if max_area is None else float(max_area), max_v,
-                                 max_t, math.radians(SHELL_ANGLE))
+     cause) = small.small_refine(st, n_tri, seg_ends, seg_marker, xy, s, float(s2b),
+                                 float(aspb), float(ex_rad), keep, var, centroid,
+                                 float(e_deg), -1.0 if max_area is None else float(max_area),
+                                 max_v, max_t, math.radians(SHELL_ANGLE))
     if code != OK:
         return None
     seconds = _time.perf_counter() - t0

@@ -8,8 +8,12 @@ dispatch each, by calling the SAME kernels in the same order with the same argum
 so the meshes are bit-identical (tests/test_small.py compares them on random inputs;
 the frozen hashes of tests/test_kernels.py hold):
 
-    small_cdt(xy, seg, seeds, markers, spare)          CDT only
-    small_refine(xy, seg, seeds, markers, spare, ...)  CDT, then the queue variants
+    small_cdt(xy, seg, seeds, markers, spare, finish)  the CDT (and its output)
+    small_refine(state of small_cdt, xy, s, ...)       the queue variants, the output
+
+(two entries, not one, so that the refinement compiles in the helper process of
+lepp._jit.HELPER_GROUPS beside the CDT, and the code of the CDT kernels is not
+compiled again into the refinement's entry)
 
       input range (options.input_scale) and the power-of-two scaling
       hole seeds (options.check_seeds)
@@ -67,11 +71,14 @@ _SMALL_SLOTS = 4096   # _driver.SMALL_SLOTS
 # --------------------------------------------------------------------------- helpers
 @njit
 def _grow1(a, n, fill):
-    """a copied into a new array of n entries (1-D), the rest `fill` (tri/mesh.grow)."""
+    """a copied into a new array of n entries (1-D), the rest `fill` (tri/mesh.grow).
+    Loops, not slice assignments: numba compiles those in seconds (cold start)."""
     out = np.empty(n, a.dtype)
     m = a.shape[0]
-    out[:m] = a
-    out[m:] = fill
+    for i in range(m):
+        out[i] = a[i]
+    for i in range(m, n):
+        out[i] = fill
     return out
 
 
@@ -79,9 +86,59 @@ def _grow1(a, n, fill):
 def _grow2(a, n, fill):
     out = np.empty((n, a.shape[1]), a.dtype)
     m = a.shape[0]
-    out[:m] = a
-    out[m:] = fill
+    for i in range(n):
+        for k in range(a.shape[1]):
+            out[i, k] = a[i, k] if i < m else fill
     return out
+
+
+@njit
+def _argsort2(k1, k2):
+    """Indices ordering the int64 keys (k1, k2) lexicographically, stable (a bottom-up
+    merge sort: the one sort of this module; numba's np.argsort and ndarray.sort cost
+    about a second of compilation each)."""
+    n = k1.shape[0]
+    idx = np.arange(n)
+    tmp = np.empty(n, np.int64)
+    width = 1
+    while width < n:
+        for lo in range(0, n, 2 * width):
+            mid = min(lo + width, n)
+            hi = min(lo + 2 * width, n)
+            i = lo
+            j = mid
+            k = lo
+            while i < mid and j < hi:
+                a = idx[i]
+                b = idx[j]
+                if k1[b] < k1[a] or (k1[b] == k1[a] and k2[b] < k2[a]):
+                    tmp[k] = b
+                    j += 1
+                else:
+                    tmp[k] = a
+                    i += 1
+                k += 1
+            while i < mid:
+                tmp[k] = idx[i]
+                i += 1
+                k += 1
+            while j < hi:
+                tmp[k] = idx[j]
+                j += 1
+                k += 1
+        idx, tmp = tmp, idx
+        width *= 2
+    return idx
+
+
+@njit
+def _float_keys(x):
+    """int64 keys in the order of the float64 values x (no NaN; -0.0 before 0.0)."""
+    b = x.copy().view(np.int64)
+    for i in range(b.shape[0]):
+        if b[i] < 0:
+            b[i] ^= 0x7FFFFFFFFFFFFFFF
+    return b
 
 
 @njit
@@ -102,7 +159,7 @@ def _any_crossing(xy, seg):
     for k in range(s):
         minx[k] = min(xy[seg[k, 0], 0], xy[seg[k, 1], 0])
         maxx[k] = max(xy[seg[k, 0], 0], xy[seg[k, 1], 0])
-    order = np.argsort(minx)
+    order = _argsort2(_float_keys(minx), np.zeros(s, np.int64))
     for ii in range(s):
         i = order[ii]
         a = seg[i, 0]
@@ -167,7 +224,7 @@ def _input_scale(xy):
     return True, s
 
 
-@njit
+@njit(inline="always")
 def _cdt(xy_in, seg_in, seeds_in, markers, spare):
     """mesh2d.build_cdt (with triangulate's scaling) on clean input.
 
@@ -234,9 +291,9 @@ def _cdt(xy_in, seg_in, seeds_in, markers, spare):
         key = np.empty(ns, np.int64)
         for j in range(ns):
             key[j] = min(seg[j, 0], seg[j, 1]) * (mx + 1) + max(seg[j, 0], seg[j, 1])
-        key.sort()
+        ko = _argsort2(key, np.zeros(ns, np.int64))
         for j in range(1, ns):
-            if key[j] == key[j - 1]:
+            if key[ko[j]] == key[ko[j - 1]]:
                 return nothing
     # the engine (_driver.Engine, tri/mesh.new_state)
     nv = n + SUPER
@@ -257,11 +314,15 @@ def _cdt(xy_in, seg_in, seeds_in, markers, spare):
         P[SUPER + i, 1] = xy[i, 1]
     # delaunay.insertion_order: Hilbert keys made unique by the index
     bits = int(min(24, max(4, np.ceil(np.log2(max(n, 2)) / 2) + 2)))
-    keys = hilbert_keys(np.ascontiguousarray(xy[:, 0]), np.ascontiguousarray(xy[:, 1]),
-                        bits)
+    xs = np.empty(n)
+    ys = np.empty(n)
     for i in range(n):
-        keys[i] = keys[i] * n + i
-    idx = np.argsort(keys)
+        xs[i] = xy[i, 0]
+        ys[i] = xy[i, 1]
+    keys = hilbert_keys(xs, ys, bits)
+    for i in range(n):
+        keys[i] = keys[i] * n + i      # unique: every sort gives np.argsort's order
+    idx = _argsort2(keys, np.zeros(n, np.int64))
     order = np.empty(n, np.int32)
     for i in range(n):
         order[i] = idx[i] + SUPER
@@ -276,17 +337,15 @@ def _cdt(xy_in, seg_in, seeds_in, markers, spare):
     cand = hull_candidates(P, kept)
     # lexicographic (x, y) order, as np.lexsort (no two candidates coincide)
     m = cand.shape[0]
+    cx_ = np.empty(m)
     cy_ = np.empty(m)
     for j in range(m):
+        cx_[j] = P[cand[j], 0]
         cy_[j] = P[cand[j], 1]
-    o1 = np.argsort(cy_, kind="mergesort")
-    cx_ = np.empty(m)
-    for j in range(m):
-        cx_[j] = P[cand[o1[j]], 0]
-    o2 = np.argsort(cx_, kind="mergesort")
+    o = _argsort2(_float_keys(cx_), _float_keys(cy_))
     lex = np.empty(m, np.int32)
     for j in range(m):
-        lex[j] = cand[o1[o2[j]]]
+        lex[j] = cand[o[j]]
     hull = convex_hull(P, lex)
     if hull.shape[0] < 3:
         return nothing
@@ -385,7 +444,9 @@ def _finish(M, n_tri, n_v, xy_in, s, seg_marker):
         segm[j] = seg_marker[segc[j] - 1]
     n_out = n_v - SUPER
     pts = np.empty((n_out, 2))
-    pts[:n_in] = xy_in
+    for i in range(n_in):
+        pts[i, 0] = xy_in[i, 0]
+        pts[i, 1] = xy_in[i, 1]
     fine = math.ldexp(1.0, 53 - _PREDICATE_BITS)
     code = OK
     if n_out > n_in and s > 1022 - _PREDICATE_BITS:
@@ -415,24 +476,32 @@ def _finish(M, n_tri, n_v, xy_in, s, seg_marker):
 
 
 @njit
-def small_cdt(xy_in, seg_in, seeds_in, markers, spare):
+def small_cdt(xy_in, seg_in, seeds_in, markers, spare, finish):
     """The constrained Delaunay triangulation of a small clean input in one call:
-    (code, points, triangles, neighbors, segments, segment_markers, unused input
-    vertices); code FALLBACK: run the general path (mesh2d.build_cdt)."""
+    (code, s, M, n_tri, seg_ends, seg_marker, points, triangles, neighbors, segments,
+    segment_markers, unused input vertices).  The first six are the state that
+    small_refine takes (see _cdt); the rest, with ``finish``, the output (else empty).
+    code FALLBACK: run the general path (mesh2d.build_cdt).
+
+    _cdt is inlined (numba re-optimises the code of every compiled callee in each
+    caller: one level less is some seconds less of the cold start)."""
     code, s, M, n_tri, seg_ends, seg_marker = _cdt(xy_in, seg_in, seeds_in, markers, spare)
-    if code != OK:
-        e = np.zeros((0, 3), np.int32)
-        return (FALLBACK, np.zeros((0, 2)), e, e, np.zeros((0, 2), np.int32),
-                np.zeros(0, np.int32), np.zeros(0, np.int64))
-    return _finish(M, n_tri, M.P.shape[0], xy_in, s, seg_marker)
+    e = np.zeros((0, 3), np.int32)
+    if code != OK or not finish:
+        return (code, s, M, n_tri, seg_ends, seg_marker, np.zeros((0, 2)), e, e,
+                np.zeros((0, 2), np.int32), np.zeros(0, np.int32), np.zeros(0, np.int64))
+    code, pts, tri, nb, segs, segm, unused = _finish(M, n_tri, M.P.shape[0], xy_in, s,
+                                                      seg_marker)
+    return code, s, M, n_tri, seg_ends, seg_marker, pts, tri, nb, segs, segm, unused
 
 
 # --------------------------------------------------------------------------- refinement
 @njit
-def small_refine(xy_in, seg_in, seeds_in, markers, spare, s2b, aspb, ex_rad, keep, var,
+def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, keep, var,
                  centroid, e_deg, max_area, max_v, max_t, shell_rad):
-    """CDT and LEPP-Delaunay refinement (the queue variants: refine2d._run_queue) of a
-    small clean input in one call.  `max_area` is the area bound in the input's units
+    """LEPP-Delaunay refinement (the queue variants: refine2d._run_queue) of the CDT
+    that small_cdt(..., finish=False) made (its state: M, n_tri, seg_ends, seg_marker,
+    and the scale exponent s of the input xy_in), in one call.  `max_area` is the area bound in the input's units
     (scaled here as mesh2d._scale_area does), negative for none; the other scalars are
     refine2d.refine_state's.  Returns (code, points, triangles, neighbors, segments,
     segment_markers, unused, stats, amin, amin_ok, bad, exempt, cause): stats int64
@@ -444,9 +513,6 @@ def small_refine(xy_in, seg_in, seeds_in, markers, spare, s2b, aspb, ex_rad, kee
     nothing = (FALLBACK, np.zeros((0, 2)), e3, e3, np.zeros((0, 2), np.int32),
                np.zeros(0, np.int32), np.zeros(0, np.int64), np.zeros(6, np.int64), 0.0,
                0.0, np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int8))
-    code, s, M, n_tri, seg_ends, seg_marker = _cdt(xy_in, seg_in, seeds_in, markers, spare)
-    if code != OK:
-        return nothing
     P, V, TW, C, VE, ALIVE = M
     n_v = P.shape[0]
     if max_area >= 0.0 and s != 0:       # mesh2d._scale_area
