@@ -785,6 +785,7 @@ _POINT_CODES = {None: 0, "midpoint": 0, "centroid": 1, "offcenter": 2}
 _CRITERIA_OK = (None, "angle", "aspect")
 _SPLIT_CODES = {"all": 0, "interior": 1, "none": 2}
 _MIN_ASPECT = 4.0 / math.sqrt(3.0)
+_REFINE_NAMES = []
 
 
 def _real(v):
@@ -879,14 +880,18 @@ def _small_path(vertices, segments, holes, segment_markers, min_angle, max_area,
         if len(unused):
             report["vertices_outside_domain"] = unused.tolist()
         return TriMesh(pts, tri, sg, sm, nb, None, True, report, None)
-    from .refine2d import shape_bounds, SAFETY_VERTICES
-    from .tri.criteria import EXEMPT_CAUSES, SHELL_ANGLE
+    if not _REFINE_NAMES:     # imported on first use (refine2d imports this module)
+        from .refine2d import shape_bounds, SAFETY_VERTICES
+        from .tri.criteria import EXEMPT_CAUSES, SHELL_ANGLE
+        _REFINE_NAMES.extend([shape_bounds, SAFETY_VERTICES + SUPER, EXEMPT_CAUSES,
+                              math.radians(SHELL_ANGLE)])
+    shape_bounds, safety_v, EXEMPT_CAUSES, shell_rad = _REFINE_NAMES
     crit = "angle" if criterion is None else criterion
     s2b, aspb, ex_rad, e_deg = shape_bounds(min_angle, crit, max_aspect)
     if var == 0 and pt == 2:
         var = 3
     centroid = float(pt) + (ex_rad if pt == 2 else 0.0)
-    max_v = SAFETY_VERTICES + SUPER if max_vertices is None else max_vertices + SUPER
+    max_v = safety_v if max_vertices is None else max_vertices + SUPER
     max_t = _INT64_MAX if max_triangles is None else max_triangles
     spare = _drv.SMALL_SPARE if n <= _drv.SMALL_INPUT else 0
     t0 = _time.perf_counter()
@@ -898,7 +903,7 @@ def _small_path(vertices, segments, holes, segment_markers, min_angle, max_area,
      cause) = small.small_refine(st, n_tri, seg_ends, seg_marker, xy, s, float(s2b),
                                  float(aspb), float(ex_rad), keep, var, centroid,
                                  float(e_deg), -1.0 if max_area is None else float(max_area),
-                                 max_v, max_t, math.radians(SHELL_ANGLE))
+                                 max_v, max_t, shell_rad)
     if code != OK:
         return None
     seconds = _time.perf_counter() - t0
