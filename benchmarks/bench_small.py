@@ -1,7 +1,7 @@
 """Small inputs: time per call of lepp against Triangle (issue 11, item 2).
 
     python benchmarks/bench_small.py [--repeats 5] [--footprints 10000] [--seed 0]
-                                     [--no-rings] [--no-footprints]
+                                     [--no-rings] [--no-footprints] [--cpu] [--floor]
 
 Part 1, rings: a regular n-gon (its vertices are cocircular, the exact in-circle stages
 run on every test) and the same ring with 10% radial jitter, n = 10, 40, 100, as one
@@ -19,6 +19,12 @@ Each contender meshes all of them in one loop, with ``-p``, ``-pq30`` and ``-pq3
 (fewer for the long loops: see --loop-repeats).  Both sides get the same PSLG (vertices,
 segments, hole seeds) and build their result arrays; Triangle's input dict is made inside
 its loop as lepp's arguments are passed inside lepp's.
+
+Part 3, ``--floor`` (alone; no JSON): where the time of one small call goes, for the
+jittered rings (lepp takes the fused path of lepp/tri/small.py there): the whole call,
+the fused kernels called directly with prepared arrays, the same dispatch with no work
+(an empty compiled function taking and returning the same arguments: numba's unboxing
+and boxing), the TriMesh construction, and Triangle's call; medians as in part 1.
 
 Prints markdown tables and writes benchmarks/results/small.json.
 """
@@ -214,6 +220,62 @@ def _interleaved(fns, repeats):
     return {name: (float(np.median(t)), t) for name, t in times.items()}
 
 
+# --------------------------------------------------------------------------- floor
+def floor(repeats):
+    """Part 3 (see the module docstring): one table row per jittered ring and mode."""
+    import math as _m
+    import numba
+    import triangle
+    import lepp
+    from lepp.tri import small
+    from lepp.trimesh import TriMesh
+
+    @numba.njit(cache=False)
+    def empty_cdt(xy, seg, seeds, markers, spare, finish):
+        # numba's cost of taking small_cdt's arguments and returning a tuple of its shape
+        e = np.zeros((0, 3), np.int32)
+        return (0, 0, xy, 0, seg, markers, xy, e, e, seg, markers, seg)
+
+    print("| input | mode | lepp call us | fused kernels us | empty dispatch us | "
+          "TriMesh us | Triangle us |")
+    print("|---|---|---|---|---|---|---|")
+    for n in (10, 40, 100):
+        g = ring(n, 0.1)
+        v, s = g["vertices"], g["segments"]
+        seg = s.astype(np.int64)
+        mk = np.ones(len(s), np.int32)
+        sd = np.zeros((0, 2))
+        m = lepp.triangulate(v, s)
+        tm = lambda: TriMesh(m.points, m.triangles, m.segments, m.segment_markers,  # noqa: E731
+                             m.neighbors, None, True, {}, None)
+        fns = {"call": lambda: lepp.triangulate(v, s),
+               "kernel": lambda: small.small_cdt(v, seg, sd, mk, 0, True),
+               "empty": lambda: empty_cdt(v, seg, sd, mk, 0, True),
+               "trimesh": tm,
+               "triangle": lambda: triangle.triangulate({"vertices": v, "segments": s}, "p")}
+        r = _interleaved(fns, repeats)
+        print(f"| jittered ring {n} | CDT | " + " | ".join(
+            f"{r[k][0] * 1e6:.1f}" for k in fns) + " |", flush=True)
+        s2b = _m.sin(_m.radians(30.0)) ** 2
+
+        def fused_q30():
+            st = small.small_cdt(v, seg, sd, mk, 1088, False)
+            return small.small_refine(st[2], st[3], st[4], st[5], v, st[1], s2b, _m.inf,
+                                      _m.radians(30.0), 0, 0, 0.0, 30.0, -1.0,
+                                      50_000_003, 2 ** 63 - 1, _m.radians(60.0))
+        m = lepp.triangulate(v, s, min_angle=30)
+        fns = {"call": lambda: lepp.triangulate(v, s, min_angle=30),
+               "kernel": fused_q30,
+               "empty": lambda: (empty_cdt(v, seg, sd, mk, 0, True),
+                                 empty_cdt(v, seg, sd, mk, 0, True)),
+               "trimesh": tm,
+               "triangle": lambda: triangle.triangulate({"vertices": v, "segments": s},
+                                                        "pq30")}
+        r = _interleaved(fns, repeats)
+        print(f"| jittered ring {n} | q30 | " + " | ".join(
+            f"{r[k][0] * 1e6:.1f}" for k in fns) + " |", flush=True)
+
+
 # --------------------------------------------------------------------------- main
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -223,6 +285,8 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--no-rings", action="store_true")
     ap.add_argument("--no-footprints", action="store_true")
+    ap.add_argument("--floor", action="store_true",
+                    help="only part 3: where the time of one small call goes")
     ap.add_argument("--cpu", action="store_true",
                     help="time the process's CPU time instead of wall time (a loaded "
                          "machine preempts both contenders; CPU time leaves that out)")
@@ -238,6 +302,9 @@ def main(argv=None):
         sys.exit(f"lepp: not available ({err})")
     triangulate(*[ring(8)[k] for k in ("vertices", "segments")], min_angle=30)  # compile
 
+    if args.floor:
+        floor(args.repeats)
+        return
     results = {"rings": [], "footprints": []}
     if not args.no_rings:
         print("| input | mode | lepp ms | Triangle ms | lepp / Triangle | triangles lepp / Triangle |")

@@ -12,6 +12,7 @@ from ._codes import (OK, CROSSING, FULL, SUPER, HULL, NONE, IN_TRIANGLE, ON_EDGE
                      ON_VERTEX, OUTSIDE)
 from .errors import InputError
 from ._jit import entry
+from . import _jit
 from .options import (_as_points, _as_segments, _parse_holes, few, resolve_options,
                       input_scale, check_seeds, below_precision, PREDICATE_BITS)
 from .trimesh import TriMesh
@@ -736,8 +737,11 @@ def triangulate(vertices, segments=None, holes=None, *, regions=None, segment_ma
     (scale such an input up by a power of two).  `max_area`, `size` and regional area
     bounds are scaled with the input.
     """
+    # small clean inputs: one compiled call (tri/small.py); not while the kernels run
+    # uncompiled (LEPP_JIT=auto on a cold cache: the general drivers' numpy glue is
+    # faster uncompiled than the fused entries' loops)
     if (size is None and regions is None and callback is None and not progress and
-            not trace and not _drv.tiny_buffers()):
+            not trace and _jit._run["active"] and not _drv.tiny_buffers()):
         mesh = _small_path(vertices, segments, holes, segment_markers, min_angle, max_area,
                            max_aspect, max_vertices, max_triangles, variant, point,
                            criterion, split_segments)
