@@ -259,7 +259,7 @@ def floor(repeats):
         s2b = _m.sin(_m.radians(30.0)) ** 2
 
         def fused_q30():
-            st = small.small_cdt(v, seg, sd, mk, 1088, False)
+            st = small.small_cdt(v, seg, sd, mk, 0, False)
             return small.small_refine(st[2], st[3], st[4], st[5], v, st[1], s2b, _m.inf,
                                       _m.radians(30.0), 0, 0, 0.0, 30.0, -1.0,
                                       50_000_003, 2 ** 63 - 1, _m.radians(60.0))

@@ -897,9 +897,8 @@ def _small_path(vertices, segments, holes, segment_markers, min_angle, max_area,
     centroid = float(pt) + (ex_rad if pt == 2 else 0.0)
     max_v = safety_v if max_vertices is None else max_vertices + SUPER
     max_t = _INT64_MAX if max_triangles is None else max_triangles
-    spare = _drv.SMALL_SPARE if n <= _drv.SMALL_INPUT else 0
     t0 = _time.perf_counter()
-    code, s, st, n_tri, seg_ends, seg_marker = small.small_cdt(xy, seg, seeds, markers, spare,
+    code, s, st, n_tri, seg_ends, seg_marker = small.small_cdt(xy, seg, seeds, markers, 0,
                                                                False)[:6]
     if code != OK:
         return None

@@ -65,7 +65,6 @@ _MIN_EXTENT = 1e-60   # mesh2d.MIN_EXTENT
 _PER_TARGET = 200     # refine2d.PER_TARGET
 _CHUNK = 20000        # refine2d: the pause interval of a run without progress reports
 _KEEP_REFILLS = 100   # refine2d.KEEP_REFILLS
-_SMALL_SLOTS = 4096   # _driver.SMALL_SLOTS
 
 
 # --------------------------------------------------------------------------- helpers
@@ -517,24 +516,24 @@ def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, ke
     n_v = P.shape[0]
     if max_area >= 0.0 and s != 0:       # mesh2d._scale_area
         max_area = min(max(math.ldexp(max_area, 2 * s), 2.0 ** -1000), 1.7976931348623157e308)
-    # _driver.Engine.start_refinement
-    t_cap = ALIVE.shape[0]
-    v_cap = n_v
-    if t_cap <= _SMALL_SLOTS:
-        if t_cap < n_tri + 1024:
-            t_cap = max(n_tri + 1024, int(1.5 * t_cap) + 64)
-            V = _grow1(V, 3 * t_cap, -1)
-            TW = _grow1(TW, 3 * t_cap, -1)
-            C = _grow1(C, 3 * t_cap, 0)
-            ALIVE = _grow1(ALIVE, t_cap, 0)
-        v_cap = max(n_v + 512, int(1.5 * v_cap) + 64)
-        P = _grow2(P, v_cap, 0.0)
-        VE = _grow1(VE, v_cap, -1)
+    # _driver.Engine.start_refinement's arrays, sized for a small refinement (room for
+    # about twice the input's vertices: a quality mesh of a small input rarely needs
+    # more; the kernel asks for more with FULL, grown below; the capacity changes no
+    # mesh, tests/test_kernels.py)
+    t_cap = max(ALIVE.shape[0], n_tri + 4 * n_v + 64)
+    v_cap = 3 * n_v + 32
+    if t_cap > ALIVE.shape[0]:
+        V = _grow1(V, 3 * t_cap, -1)
+        TW = _grow1(TW, 3 * t_cap, -1)
+        C = _grow1(C, 3 * t_cap, 0)
+        ALIVE = _grow1(ALIVE, t_cap, 0)
+    P = _grow2(P, v_cap, 0.0)
+    VE = _grow1(VE, v_cap, -1)
     AMAX = np.full(t_cap, np.inf)
     BIN = np.full(t_cap, -1, np.int8)
     APEX = np.zeros(v_cap, np.uint8)
     VSEG = np.zeros(v_cap, np.int32)
-    qcap = max(1024, 2 * n_tri)
+    qcap = 2 * n_tri + 64
     HK = np.empty(qcap)
     HT = np.empty(qcap, np.int32)
     HS = np.empty(qcap, np.int64)
@@ -552,7 +551,7 @@ def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, ke
     T = Trace(np.empty((1, 5)), np.empty(1), np.empty(1, np.int32), np.empty(1, np.int64),
               np.zeros(4, np.int64))
     stack = np.empty(v_cap + 16, np.int32)
-    starbuf = np.empty(4096, np.int32)
+    starbuf = np.empty(256, np.int32)
     x0 = P[SUPER, 0]
     y0 = P[SUPER, 1]
     x1 = x0
