@@ -107,9 +107,13 @@ def test_cold_start_auto(tmp_path):
         assert time.monotonic() - t < 1200, "no stamp"
         time.sleep(1)
     c = _run(quick + "assert J._run['active']\n"
-             "from lepp.tri import refine, delaunay\n"
+             "from lepp.tri import refine, delaunay, small\n"
+             # the quick start takes the fused entries (tri/small.py), whose cached code
+             # holds their callees: those load, the engine kernels are not compiled
+             "for k in (small.small_cdt, small.small_refine):\n"
+             "    assert sum(k.stats.cache_hits.values()) == 1 and not k.stats.cache_misses\n"
              "for k in (refine.refine_kernel, refine.fill_queue, delaunay.insert_vertices):\n"
-             "    assert sum(k.stats.cache_hits.values()) == 1 and not k.stats.cache_misses\n",
+             "    assert not k.stats.cache_misses\n",
              tmp_path, **env)
     assert NOTICE not in c, c
     os.remove(stamp)
