@@ -131,14 +131,15 @@ def current_signatures():
     of tri/small.py, whose callees do not list the types they were compiled for when
     the entry loads from the cache), once through the general drivers (every kernel
     called from Python)."""
-    import lepp.mesh2d
+    import lepp                       # (the layer rule: root, not mesh2d itself)
+    m2 = sys.modules["lepp.mesh2d"]
     _workload()
-    fused = lepp.mesh2d._small_path
-    lepp.mesh2d._small_path = lambda *a, **k: None
+    fused = m2._small_path
+    m2._small_path = lambda *a, **k: None
     try:
         _workload()
     finally:
-        lepp.mesh2d._small_path = fused
+        m2._small_path = fused
     out = {}
     for names in HELPER_GROUPS.values():
         for name in names:
