@@ -112,6 +112,9 @@ def test_max_aspect_and_min_angle_both_reach_the_refinement(monkeypatch):
         return real(st, **kw)
 
     monkeypatch.setattr(refine2d, "refine_state", spy)
+    # the general driver (a small input takes the fused path, tri/small.py, which
+    # tests/test_small.py compares with it)
+    monkeypatch.setattr(lepp.mesh2d, "_small_path", lambda *a, **k: None)
     lepp.triangulate(SQ, min_angle=30, max_aspect=10)
     assert seen["min_angle"] == 30 and seen["max_aspect"] == 10
 

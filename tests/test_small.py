@@ -213,6 +213,7 @@ def _random_pslg(rng):
 _OPTS = [{}, {"min_angle": 30}, {"min_angle": 25}, {"min_angle": 20, "variant": "non-ordered"},
          {"min_angle": 28, "point": "centroid"}, {"min_angle": 30, "point": "offcenter"},
          {"min_angle": 22, "criterion": "aspect"}, {"max_aspect": 3.0},
+         {"min_angle": 30, "max_aspect": 10.0},
          {"min_angle": 30, "max_vertices": 60}, {"min_angle": 30, "split_segments": "interior"},
          {"min_angle": 25, "split_segments": "none"}, {"max_area": "rel"},
          {"min_angle": 30, "max_area": "rel", "max_triangles": 500}]
