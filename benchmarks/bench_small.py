@@ -262,7 +262,7 @@ def floor(repeats):
             st = small.small_cdt(v, seg, sd, mk, 0, False)
             return small.small_refine(st[2], st[3], st[4], st[5], v, st[1], s2b, _m.inf,
                                       _m.radians(30.0), 0, 0, 0.0, 30.0, -1.0,
-                                      50_000_003, 2 ** 63 - 1, _m.radians(60.0))
+                                      50_000_003, 2 ** 63 - 1, _m.radians(60.0), 1)
         m = lepp.triangulate(v, s, min_angle=30)
         fns = {"call": lambda: lepp.triangulate(v, s, min_angle=30),
                "kernel": fused_q30,
@@ -283,6 +283,8 @@ def main(argv=None):
     ap.add_argument("--loop-repeats", type=int, default=3)
     ap.add_argument("--footprints", type=int, default=10000)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--cleanup", choices=("on", "off"), default="on",
+                    help="lepp's cleanup after refinement (default on, lepp's default)")
     ap.add_argument("--no-rings", action="store_true")
     ap.add_argument("--no-footprints", action="store_true")
     ap.add_argument("--floor", action="store_true",
@@ -300,6 +302,16 @@ def main(argv=None):
     triangulate, err = H.load_lepp()
     if err:
         sys.exit(f"lepp: not available ({err})")
+    if args.cleanup == "off":
+        # the paper's refinement alone (no cleanup pass): quality meshes then take the
+        # fused small path (tri/small.py), which has no cleanup
+        base = triangulate
+
+        def triangulate(*a, **k):
+            if any(x in k for x in ("min_angle", "max_area", "max_aspect")):
+                k.setdefault("cleanup", False)
+            return base(*a, **k)
+    print(f"lepp cleanup: {args.cleanup}")
     triangulate(*[ring(8)[k] for k in ("vertices", "segments")], min_angle=30)  # compile
 
     if args.floor:

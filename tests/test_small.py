@@ -166,8 +166,8 @@ def _general(monkeypatch):
 def _same(a, b):
     assert digest(a) == digest(b)
     assert a.complete == b.complete
-    ra = {k: v for k, v in a.report.items() if k != "seconds"}
-    rb = {k: v for k, v in b.report.items() if k != "seconds"}
+    ra = {k: v for k, v in a.report.items() if k not in ("seconds", "cleanup_seconds")}
+    rb = {k: v for k, v in b.report.items() if k not in ("seconds", "cleanup_seconds")}
     assert ra == rb
     assert (a.trace is None) == (b.trace is None)
     if a.trace is not None:
@@ -217,8 +217,8 @@ _OPTS_Q = [{"min_angle": 30}, {"min_angle": 25}, {"min_angle": 20, "variant": "n
          {"min_angle": 30, "max_vertices": 60}, {"min_angle": 30, "split_segments": "interior"},
          {"min_angle": 25, "split_segments": "none"}, {"max_area": "rel"},
          {"min_angle": 30, "max_area": "rel", "max_triangles": 500}]
-# the fused refinement has no cleanup pass: quality meshes take it with cleanup=False
-_OPTS = [{}] + [dict(o, cleanup=False) for o in _OPTS_Q]
+# every quality option with the default cleanup and without it (the paper's algorithms)
+_OPTS = [{}] + [o for q in _OPTS_Q for o in (q, dict(q, cleanup=False))]
 
 
 @pytest.mark.parametrize("seed", range(60))
@@ -283,7 +283,7 @@ def test_fused_path_is_taken_and_falls_back(monkeypatch):
         (sq, ring + [[1, 0]], None, {}),                           # a repeated segment
         (sq, ring, [[9.0, 9.0]], {}),                              # hole seed outside
         (sq, ring, [[1.5, 1.0]], {}),                              # hole seed on a vertex
-        (sq, ring, None, {"min_angle": 30}),                       # with the cleanup
+        (sq, ring, None, {"cleanup": True}),                       # no criterion
         (sq, ring, None, {"min_angle": 30, "variant": "all-triangles"}),
         (sq, ring, None, {"min_angle": 30, "trace": True}),
         (sq, ring, None, {"min_angle": 40}),                       # an option error
@@ -360,9 +360,8 @@ def test_fused_uncompiled_equals_compiled():
 def _fused_digests(check_taken=True):
     out = []
     for xy, seg, holes in _small_inputs():
-        for opts in ({}, {"min_angle": 30, "cleanup": False},
-                     {"min_angle": 25, "max_area": 0.05, "variant": "non-ordered",
-                      "cleanup": False}):
+        for opts in ({}, {"min_angle": 30}, {"min_angle": 30, "cleanup": False},
+                     {"min_angle": 25, "max_area": 0.05, "variant": "non-ordered"}):
             if check_taken:
                 assert M._small_path(xy, seg, holes, None, opts.get("min_angle"),
                                      opts.get("max_area"), None, None, None,

@@ -172,7 +172,7 @@ HELPER_GROUPS = {
     "refine": ["lepp.tri.refine.find_apexes", "lepp.tri.refine.fill_queue",
                "lepp.tri.refine.refine_kernel", "lepp.tri.delaunay.legalize_all",
                "lepp.tri.refine.scan_bad", "lepp.tri.refine.quality_summary",
-               "lepp.tri.thin.thin", "lepp.tri.thin.compact_vertices",
+               "lepp.tri.thin.scratch", "lepp.tri.thin.thin", "lepp.tri.thin.compact_vertices",
                # the fused small-input refinement (tri/small.py), which calls the above:
                # last, so that it loads them from the cache the helper has just filled
                "lepp.tri.small.small_refine"],

@@ -645,8 +645,10 @@ def triangulate(vertices, segments=None, holes=None, *, regions=None, segment_ma
         (the hole of each is retriangulated by its constrained Delaunay triangulation;
         input vertices, hole-ring and crossing points are never removed): fewer
         vertices for the same guarantees (lepp.tri.thin; ``report["removed"]``,
-        ``report["cleanup_seconds"]``).  Default True; False gives the paper's
-        algorithms alone.  Not applied with `split_segments` other than "all".
+        ``report["cleanup_seconds"]``: NaN on the fused path of small inputs, where the
+        cleanup runs inside the one compiled call and is not timed apart).  Default
+        True; False gives the paper's algorithms alone.  Not applied with
+        `split_segments` other than "all".
 
     The options `max_vertices`, `max_triangles`, `variant`, `point`, `criterion`, `trace`
     (True), `progress` (True), `callback` and `cleanup` (True) steer the refinement only: given without a
@@ -748,15 +750,14 @@ def triangulate(vertices, segments=None, holes=None, *, regions=None, segment_ma
     # small clean inputs: one compiled call (tri/small.py); not while the kernels run
     # uncompiled (LEPP_JIT=auto on a cold cache: the general drivers' numpy glue is
     # faster uncompiled than the fused entries' loops)
-    # the fused refinement has no cleanup pass (tri/thin.py): quality meshes with the
-    # default cleanup take the general path
+    # cleanup: None or a bool (True without a criterion: the general path's InputError)
     refining = min_angle is not None or max_area is not None or max_aspect is not None
     if (size is None and regions is None and callback is None and not progress and
             not trace and _jit._run["active"] and not _drv.tiny_buffers() and
-            (cleanup is False or (cleanup is None and not refining))):
+            (cleanup is None or cleanup is False or (cleanup is True and refining))):
         mesh = _small_path(vertices, segments, holes, segment_markers, min_angle, max_area,
                            max_aspect, max_vertices, max_triangles, variant, point,
-                           criterion, split_segments)
+                           criterion, split_segments, cleanup is not False)
         if mesh is not None:
             return mesh
     refine, opts = resolve_options(min_angle=min_angle, max_area=max_area, size=size,
@@ -815,7 +816,7 @@ def _real(v):
 
 def _small_path(vertices, segments, holes, segment_markers, min_angle, max_area,
                 max_aspect, max_vertices, max_triangles, variant, point, criterion,
-                split_segments):
+                split_segments, cleanup=True):
     """The mesh of a small clean input by one compiled call (tri/small.py), or None:
     then the general path runs on the same arguments (so that whatever it reports,
     repairs or raises stays as it was).  Covered: up to tri/small.MAX_SMALL vertices and
@@ -919,11 +920,11 @@ def _small_path(vertices, segments, holes, segment_markers, min_angle, max_area,
      cause) = small.small_refine(st, n_tri, seg_ends, seg_marker, xy, s, float(s2b),
                                  float(aspb), float(ex_rad), keep, var, centroid,
                                  float(e_deg), -1.0 if max_area is None else float(max_area),
-                                 max_v, max_t, shell_rad)
+                                 max_v, max_t, shell_rad, 1 if cleanup else 0)
     if code != OK:
         return None
     seconds = _time.perf_counter() - t0
-    inserted, nbad, nex, given_up, flips, budget = stats.tolist()
+    inserted, nbad, nex, given_up, flips, budget, removed = stats.tolist()
     exo_l = exo.tolist()
     if nex:
         causes = cause.tolist()
@@ -941,6 +942,10 @@ def _small_path(vertices, segments, holes, segment_markers, min_angle, max_area,
         "exempt_triangles": by,
         "targets_given_up": given_up,
         "final_flips": flips,
+        "removed": removed,
+        # the cleanup runs inside the one compiled call: its own time is not measured
+        # apart (it is part of "seconds")
+        "cleanup_seconds": float("nan") if removed else 0.0,
         "seconds": seconds,
     }
     reason = "budget" if budget else None

@@ -53,6 +53,7 @@ from ..predicates import orient2d
 from .recover import insert_segments, N_ST, ST_FROM, ST_LAWSON
 from .carve import flood, outer_triangles, finish_carving, compact
 from . import refine as K
+from . import thin
 
 FALLBACK = 1          # the general path must run (it reports, repairs or raises)
 MAX_SMALL = 256       # vertices and segments at most (mesh2d._small_path)
@@ -497,20 +498,21 @@ def small_cdt(xy_in, seg_in, seeds_in, markers, spare, finish):
 # --------------------------------------------------------------------------- refinement
 @njit
 def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, keep, var,
-                 centroid, e_deg, max_area, max_v, max_t, shell_rad):
+                 centroid, e_deg, max_area, max_v, max_t, shell_rad, cleanup):
     """LEPP-Delaunay refinement (the queue variants: refine2d._run_queue) of the CDT
     that small_cdt(..., finish=False) made (its state: M, n_tri, seg_ends, seg_marker,
     and the scale exponent s of the input xy_in), in one call.  `max_area` is the area bound in the input's units
     (scaled here as mesh2d._scale_area does), negative for none; the other scalars are
     refine2d.refine_state's.  Returns (code, points, triangles, neighbors, segments,
     segment_markers, unused, stats, amin, amin_ok, bad, exempt, cause): stats int64
-    (inserted, still bad, exempt, given up, final flips, budget reached), amin and
+    (inserted, still bad, exempt, given up, final flips, budget reached, vertices removed by
+    the cleanup: refine2d._cleanup, when cleanup != 0), amin and
     amin_ok the smallest angle with and without the exempt triangles, bad the output
     ids of the first 1000 bad triangles, exempt the output ids of the exempt ones and
     cause their criteria.EXEMPT_* codes.  code FALLBACK: run the general path."""
     e3 = np.zeros((0, 3), np.int32)
     nothing = (FALLBACK, np.zeros((0, 2)), e3, e3, np.zeros((0, 2), np.int32),
-               np.zeros(0, np.int32), np.zeros(0, np.int64), np.zeros(6, np.int64), 0.0,
+               np.zeros(0, np.int32), np.zeros(0, np.int64), np.zeros(7, np.int64), 0.0,
                0.0, np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int8))
     P, V, TW, C, VE, ALIVE = M
     n_v = P.shape[0]
@@ -543,6 +545,7 @@ def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, ke
     CT[K.CUR_T] = NONE
     CT[K.N_TRI] = n_tri
     CT[K.N_V] = n_v
+    n_v0 = n_v             # vertices before refinement: never removed by the cleanup
     n_alive = 0
     for t in range(n_tri):
         if ALIVE[t] != 0:       # not += ALIVE[t]: uncompiled, that sum is a uint8
@@ -691,6 +694,15 @@ def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, ke
             return nothing
     n_tri = CT[K.N_TRI]
     n_v = CT[K.N_V]
+    # refine2d._cleanup (tri/thin.py): not after a budget stop nor under split_segments
+    removed = 0
+    if cleanup != 0 and keep == 0 and budget == 0 and n_v > n_v0:
+        S = thin.scratch(n_v)
+        removed, lost = thin.thin(M, Km, B, S, n_v0, n_v, thin.MAX_PASSES)
+        if removed:
+            n_v = thin.compact_vertices(M, Km, n_v0, n_v, n_tri, np.empty(n_v, np.int32))
+            CT[K.N_V] = n_v
+            CT[K.N_ALIVE] -= lost
     # refine2d._legalize_all: the closing constrained Lawson sweep
     lst = np.empty(3 * n_tri + 16, np.int32)
     code, nls, flips = legalize_all(M, n_tri, lst)
@@ -732,13 +744,14 @@ def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, ke
     for j in range(nex):
         ex_ids[j] = alive_ids[exo[j]]
         ex_cause[j] = cause[j]
-    stats = np.zeros(6, np.int64)
+    stats = np.zeros(7, np.int64)
     stats[0] = CT[K.N_INSERTED]
     stats[1] = nbad
     stats[2] = nex
     stats[3] = CT[K.N_GIVEN_UP]
     stats[4] = total
     stats[5] = budget
+    stats[6] = removed
     code, pts, tri, nbr, segs, segm, unused = _finish(M, n_tri, n_v, xy_in, s, seg_marker)
     if code != OK:
         return nothing

@@ -107,14 +107,17 @@ class Scratch(NamedTuple):
     NEXT: np.ndarray
 
 
+@njit
 def scratch(n_v):
-    """A Scratch for a mesh of n_v vertices."""
+    """A Scratch for a mesh of n_v vertices (compiled: the fused small path,
+    tri/small.py, makes one inside its call)."""
     L = MAX_DEG + 2
-    i = np.int32
-    return Scratch(np.empty(L, i), np.empty(L, i), np.empty(2 * L, i), np.empty(2 * L, i),
-                   np.empty(2 * L, i), np.empty(L, i), np.empty(L, i), np.empty(L, i),
-                   np.empty(3 * L, i), np.empty(3 * L, i), np.empty(3 * L, i),
-                   np.empty(3 * L, i), np.empty(3 * L, i), np.empty(L),
+    return Scratch(np.empty(L, np.int32), np.empty(L, np.int32), np.empty(2 * L, np.int32),
+                   np.empty(2 * L, np.int32), np.empty(2 * L, np.int32),
+                   np.empty(L, np.int32), np.empty(L, np.int32), np.empty(L, np.int32),
+                   np.empty(3 * L, np.int32), np.empty(3 * L, np.int32),
+                   np.empty(3 * L, np.int32), np.empty(3 * L, np.int32),
+                   np.empty(3 * L, np.int32), np.empty(L),
                    np.ones(n_v, np.uint8), np.zeros(n_v, np.uint8))
 
 
