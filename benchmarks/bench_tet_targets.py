@@ -1,0 +1,55 @@
+"""Smallest dihedral angle of lepp's improvement per test input (issue 14's target list).
+
+    python benchmarks/bench_tet_targets.py [name,name,...] [min_dihedral]
+
+PLCs of tests/plc3d_shapes.py with max_volume = volume / 3000, a triangulated spheroid of
+2,400 facets, a torus of 2,400 facets, and the paper's 62-point spheroid (its hull);
+each result through the independent PLC checker (tet/check.py, delaunay=False).
+Single runs; the first includes numba compilation.
+"""
+import os
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path[:0] = [os.path.join(HERE, "..", "tests"), os.path.join(HERE, "..", "src")]
+import lepp
+import plc3d_shapes as Z
+from test_tet_plc_large import torus
+from lepp.tet.check import check_plc_tetmesh
+from lepp.report import solids
+from lepp.quality import tet_summary
+
+def tor():
+    P, F, v = torus(60, 20); return dict(vertices=P, facets=F), v
+def sph_surface():
+    return Z.big_surface(40, 31)
+cases = {"lblock": Z.lblock, "cavity": Z.box_with_cavity, "two_regions": Z.two_regions,
+         "tunnel": Z.tunnel_block, "schoenhardt": Z.schoenhardt,
+         "rotated_lblock": Z.rotated_lblock, "rotated_tunnel": Z.rotated_tunnel,
+         "hex_prism": Z.hex_prism, "bumpy_sphere": Z.bumpy_sphere,
+         "spheroid_2400": sph_surface, "torus_2400": tor}
+names = sys.argv[1].split(",") if len(sys.argv) > 1 else list(cases) + ["spheroid62"]
+ang = float(sys.argv[2]) if len(sys.argv) > 2 else 15.0
+for name in names:
+    t = time.perf_counter()
+    if name == "spheroid62":
+        m = lepp.tetrahedralize(solids.spheroid_points(), min_dihedral=ang)
+        chk = "-"
+    else:
+        kw, vol = cases[name]()
+        m = lepp.tetrahedralize(**kw, min_dihedral=ang, max_volume=vol / 3000)
+        try:
+            check_plc_tetmesh(m.points, m.tets, m.neighbors, kw["vertices"], kw["facets"],
+                              volume=vol, holes=kw.get("holes"), delaunay=False)
+            chk = "pass"
+        except Exception as e:
+            chk = "FAIL " + str(e)[:60]
+    dt = time.perf_counter() - t
+    if len(m.tets):
+        s = tet_summary(m.points, m.tets)
+        md, q = s["min_dihedral"], s["q_min"]
+    else:
+        md = q = float("nan")
+    print(f"{name:16s} tets {len(m.tets):7d} verts {len(m.points):6d} min_dih {md:6.2f} q_min {q:.4f} "
+          f"complete {m.complete} check {chk} {dt:.2f}s reason {getattr(m, 'reason', '')!s:.60}", flush=True)
