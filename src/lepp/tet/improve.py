@@ -708,7 +708,7 @@ def exact_cavity(S, W, CT, B, p, nreq, t_edge, ea, eb, fface, nal):
                         if inc2:
                             continue
                         bad = 1       # a subface not in C2 with the cavity on both sides
-                    elif _allowed(AL, nal, m - 1):
+                    elif _allowed(AL, nal, m - 1) and B.IN[c] != 0:
                         bad = 2       # a new tetrahedron on a subface of p's own facet
                 elif _incav(MK[u]):
                     continue
@@ -717,9 +717,15 @@ def exact_cavity(S, W, CT, B, p, nreq, t_edge, ea, eb, fface, nal):
                     x1 = p if k == 1 else T[bc + 1]
                     x2 = p if k == 2 else T[bc + 2]
                     x3 = p if k == 3 else T[bc + 3]
-                    if (x0 != INF and x1 != INF and x2 != INF and x3 != INF and
-                            _not_solid(P, x0, x1, x2, x3)):
-                        bad = 3
+                    if x0 != INF and x1 != INF and x2 != INF and x3 != INF:
+                        # outside the domain (a facet that is not axis-parallel has
+                        # flat tetrahedra between its subfaces and the hull), positive
+                        # is enough; inside, a flat tetrahedron is refused
+                        if B.IN[c] == 0:
+                            if vol6(P, x0, x1, x2, x3) <= 0.0:
+                                bad = 3
+                        elif _not_solid(P, x0, x1, x2, x3):
+                            bad = 3
                 if bad == 0:
                     continue
                 changed = True
@@ -729,6 +735,32 @@ def exact_cavity(S, W, CT, B, p, nreq, t_edge, ea, eb, fface, nal):
                 if MK[victim] != MK_REQ:
                     if not _remove_tet(T, NB, FM, MK, C2, nc2, STK, victim):
                         degenerate = 1
+                elif m != 0 and bad != 3 and _allowed(AL, nal, m - 1):
+                    # a required tetrahedron on a subface of a facet p splits (a flat
+                    # tetrahedron between two subfaces of one facet, on a facet that is
+                    # not axis-parallel): that subface is split by p too, so it joins
+                    # C2 and the tetrahedron across it the cavity (instead of answering
+                    # ENCROACHED, whose split met the same flat tetrahedron: a cycle)
+                    if _c2_find(C2, nc2, f, g) < 0:
+                        if nc2 == capq:
+                            CT[CT_NEED] = 2 * capc
+                            _unmark_all(MK, CAV, ncav)
+                            return ncav, 0, NEED_WORK
+                        C2[4 * nc2] = f
+                        C2[4 * nc2 + 1] = m - 1
+                        C2[4 * nc2 + 2] = normal_axis(P, _fv(T, f, 0), _fv(T, f, 1),
+                                                      _fv(T, f, 2))
+                        C2[4 * nc2 + 3] = C2_ALIVE | C2_REQ
+                        nc2 += 1
+                    if not _incav(MK[u]):
+                        if MK[u] == 0:
+                            if ncav == capc:
+                                CT[CT_NEED] = 2 * capc
+                                _unmark_all(MK, CAV, ncav)
+                                return ncav, 0, NEED_WORK
+                            CAV[ncav] = u
+                            ncav += 1
+                        MK[u] = MK_IN
                 elif m != 0:
                     # a required tetrahedron on a subface that p cannot see (p is on
                     # its plane, or beyond it): p encroaches that subface, which is
