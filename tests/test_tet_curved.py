@@ -65,3 +65,19 @@ def test_torus_2400_facets_keeps_the_plc():
     m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 1000)
     _plc_check(m, kw, vol)
     assert len(m.tets) > 1000
+
+
+def test_rotated_lblock_inserts_and_keeps_the_plc():
+    # the L-block turned off the axes: its top and bottom facets are not exactly planar,
+    # so flat tetrahedra lie between their subfaces and the hull.  main: every split was
+    # redirected 32 times (ENCROACHED on a subface of the same facet, a cycle), 0 points
+    # inserted, 18 tetrahedra.  measured here: 1,777 points inserted, incomplete (142 still
+    # bad, 220 insertions refused), smallest dihedral 3.96, checker passes
+    kw, vol = Z.rotated_lblock()
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 3000)
+    _plc_check(m, kw, vol)
+    rep = m.report["improvement"]
+    assert rep["inserted"] > 100 and rep["facet_points"] > 0 and rep["segment_points"] > 0
+    assert len(m.tets) > 1000
+    if m.complete:
+        assert tet_summary(m.points, m.tets)["min_dihedral"] >= 15.0

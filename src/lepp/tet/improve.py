@@ -499,6 +499,18 @@ def _not_solid(P, a, b, c, d):
     return v <= 1e-9 * lm * np.sqrt(lm)
 
 
+@njit(refcount=False)
+def _flat_outside(P, T, IN, c):
+    """Tetrahedron c outside the domain, finite and flat (_not_solid)."""
+    if IN[c] != 0:
+        return False
+    b = 4 * c
+    for j in range(4):
+        if T[b + j] == INF:
+            return False
+    return _not_solid(P, T[b], T[b + 1], T[b + 2], T[b + 3])
+
+
 @njit(refcount=False, inline="always")
 def _incav(m):
     return m == MK_IN or m == MK_REQ
@@ -708,7 +720,7 @@ def exact_cavity(S, W, CT, B, p, nreq, t_edge, ea, eb, fface, nal):
                         if inc2:
                             continue
                         bad = 1       # a subface not in C2 with the cavity on both sides
-                    elif _allowed(AL, nal, m - 1) and B.IN[c] != 0:
+                    elif _allowed(AL, nal, m - 1) and not _flat_outside(P, T, B.IN, c):
                         bad = 2       # a new tetrahedron on a subface of p's own facet
                 elif _incav(MK[u]):
                     continue
@@ -718,10 +730,11 @@ def exact_cavity(S, W, CT, B, p, nreq, t_edge, ea, eb, fface, nal):
                     x2 = p if k == 2 else T[bc + 2]
                     x3 = p if k == 3 else T[bc + 3]
                     if x0 != INF and x1 != INF and x2 != INF and x3 != INF:
-                        # outside the domain (a facet that is not axis-parallel has
-                        # flat tetrahedra between its subfaces and the hull), positive
-                        # is enough; inside, a flat tetrahedron is refused
-                        if B.IN[c] == 0:
+                        # a flat tetrahedron outside the domain (a facet that is not
+                        # axis-parallel has them between its subfaces and the hull):
+                        # its pieces need only be positive; elsewhere a flat new
+                        # tetrahedron is refused (the cavity shrinks)
+                        if _flat_outside(P, T, B.IN, c):
                             if vol6(P, x0, x1, x2, x3) <= 0.0:
                                 bad = 3
                         elif _not_solid(P, x0, x1, x2, x3):
