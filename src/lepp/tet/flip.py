@@ -46,6 +46,7 @@ from .._codes import OK, FULL, FAILED
 from .mesh import CT_SLOTS, CT_FREE
 from .geometry import vol6
 from .improve import tet_measures
+from .lepp import edge_ring
 
 MAX_RING = 7            # edge removal for rings of 3 .. MAX_RING tetrahedra
 NO_FLIP = 16            # a flip kernel's answer: nothing improving was possible
@@ -357,7 +358,7 @@ def _ring_of(S, B, FW, t, a, b):
     T = S.T
     NB = S.NB
     RING = FW.RING
-    n = _edge_ring(T, NB, t, a, b, RING)
+    n = edge_ring(T, NB, t, a, b, RING)
     if n < 3 or n > MAX_RING:
         return 0, a, b
     R = FW.R
@@ -386,43 +387,6 @@ def _ring_of(S, B, FW, t, a, b):
     if vol6(S.P, a, b, R[n - 1], R[0]) < 0.0:
         a, b = b, a
     return n, a, b
-
-
-@njit(refcount=False)
-def _edge_ring(T, NB, t, a, b, RING):
-    """tet/lepp.edge_ring with a small RING: the tetrahedra around edge (a, b) of t in
-    rotation order; -1 if more than RING holds."""
-    base = 4 * t
-    kc = -1
-    for k in range(4):
-        v = T[base + k]
-        if v != a and v != b:
-            kc = k
-            break
-    cur = t
-    c = T[base + kc]
-    n = 0
-    cap = RING.shape[0]
-    while True:
-        if n == cap:
-            return -1
-        RING[n] = cur
-        n += 1
-        cb = 4 * cur
-        kk = -1
-        d = -1
-        for k in range(4):
-            v = T[cb + k]
-            if v == c:
-                kk = k
-            elif v != a and v != b:
-                d = v
-        if kk < 0:
-            return -1
-        cur = NB[cb + kk] >> 2
-        c = d
-        if cur == t:
-            return n
 
 
 @njit(refcount=False)
