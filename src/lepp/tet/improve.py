@@ -47,7 +47,7 @@ from .delaunay import locate, locate_scan
 from ..predicates import orient2d, incircle
 from .geometry import conflict, vol6
 from .topology import fill_cavity
-from .lepp import edge_ring, lepp_terminal
+from .lepp import edge_ring, ring_face, lepp_terminal
 
 INTERIOR = 0
 FACET = 1
@@ -157,28 +157,18 @@ def edge_facets(T, NB, FM, RING, t, a, b, AL):
     nf = 0
     ns = 0
     for i in range(n):
-        u = RING[i]
-        bu = 4 * u
-        # the face of u shared with the next tetrahedron of the ring: count each once
-        w = RING[(i + 1) % n]
-        for k in range(4):
-            v = T[bu + k]
-            if v == a or v == b:
-                continue
-            f = bu + k
-            if (NB[f] >> 2) != w:
-                continue
-            m = FM[f]
-            if m == 0:
-                continue
-            ns += 1
-            seen = False
-            for j in range(nf):
-                if AL[j] == m - 1:
-                    seen = True
-            if not seen and nf < AL.shape[0]:
-                AL[nf] = m - 1
-                nf += 1
+        f = ring_face(T, NB, RING, n, i, a, b)
+        if f < 0 or FM[f] == 0:
+            continue
+        m = FM[f]
+        ns += 1
+        seen = False
+        for j in range(nf):
+            if AL[j] == m - 1:
+                seen = True
+        if not seen and nf < AL.shape[0]:
+            AL[nf] = m - 1
+            nf += 1
     return nf, ns
 
 
@@ -399,24 +389,14 @@ def _facet_nbr(T, NB, FM, RING, c, u, v, m, f):
     ns = 0
     other = -1
     for i in range(n):
-        t = RING[i]
-        bt = 4 * t
-        w = RING[(i + 1) % n]
-        for k in range(4):
-            x = T[bt + k]
-            if x == u or x == v:
-                continue
-            g = bt + k
-            if (NB[g] >> 2) != w:
-                continue
-            mm = FM[g]
-            if mm == 0:
-                continue
-            ns += 1
-            if mm != m + 1:
-                return -1
-            if g != f and NB[g] != f:
-                other = g
+        g = ring_face(T, NB, RING, n, i, u, v)
+        if g < 0 or FM[g] == 0:
+            continue
+        ns += 1
+        if FM[g] != m + 1:
+            return -1
+        if g != f and NB[g] != f:
+            other = g
     if ns != 2:
         return -1
     return other
@@ -605,25 +585,18 @@ def exact_cavity(S, W, CT, B, p, nreq, t_edge, ea, eb, fface, nal):
             _unmark_all(MK, CAV, ncav)
             return ncav, 0, FAILED
         for i in range(n):
-            t = RING[i]
-            bt = 4 * t
-            w = RING[(i + 1) % n]
-            for k in range(4):
-                x = T[bt + k]
-                if x == ea or x == eb:
-                    continue
-                g = bt + k
-                if (NB[g] >> 2) != w or FM[g] == 0 or not _allowed(AL, nal, FM[g] - 1):
-                    continue
-                if nc2 == capq:
-                    CT[CT_NEED] = 2 * capc
-                    _unmark_all(MK, CAV, ncav)
-                    return ncav, 0, NEED_WORK
-                C2[4 * nc2] = g
-                C2[4 * nc2 + 1] = FM[g] - 1
-                C2[4 * nc2 + 2] = normal_axis(P, _fv(T, g, 0), _fv(T, g, 1), _fv(T, g, 2))
-                C2[4 * nc2 + 3] = C2_ALIVE | C2_REQ
-                nc2 += 1
+            g = ring_face(T, NB, RING, n, i, ea, eb)
+            if g < 0 or FM[g] == 0 or not _allowed(AL, nal, FM[g] - 1):
+                continue
+            if nc2 == capq:
+                CT[CT_NEED] = 2 * capc
+                _unmark_all(MK, CAV, ncav)
+                return ncav, 0, NEED_WORK
+            C2[4 * nc2] = g
+            C2[4 * nc2 + 1] = FM[g] - 1
+            C2[4 * nc2 + 2] = normal_axis(P, _fv(T, g, 0), _fv(T, g, 1), _fv(T, g, 2))
+            C2[4 * nc2 + 3] = C2_ALIVE | C2_REQ
+            nc2 += 1
     if nal > 0 and fface >= 0:
         C2[0] = fface
         C2[1] = FM[fface] - 1

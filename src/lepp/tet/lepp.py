@@ -118,6 +118,23 @@ def edge_ring(T, NB, t, a, b, RING):
             return n
 
 
+@njit(refcount=False, inline="always")
+def ring_face(T, NB, RING, n, i, a, b):
+    """The face (index 4t + k) of RING[i] shared with the next tetrahedron of the ring
+    RING[:n] of edge (a, b) (edge_ring): going once round the ring visits each face
+    around the edge once.  -1 if there is none (not a ring of that edge)."""
+    t = RING[i]
+    bt = 4 * t
+    w = RING[(i + 1) % n]
+    for k in range(4):
+        x = T[bt + k]
+        if x == a or x == b:
+            continue
+        if (NB[bt + k] >> 2) == w:
+            return bt + k
+    return -1
+
+
 @njit(refcount=False)
 def lepp_terminal(P, T, NB, IN, VIS, stamp, STK, RING, t0):
     """The greatest terminal edge of 3D-LEPP(t0) among inside tetrahedra.
