@@ -78,7 +78,8 @@ def run_lepp(d, e, variant, point, budget, check, cleanup=True):
         from lepp.tri.check import check_shape
         try:
             r = check_shape(m.points, m.triangles, d["vertices"], d["segments"],
-                            rep.get("exempt_triangles"), min_angle=e)
+                            rep.get("exempt_triangles"), min_angle=e,
+                            segments=m.segments)
             row["check"] = "ok" if r["min_angle_non_exempt"] >= e - 1e-6 else "angle"
         except Exception as exc:  # the checker's verdict, not a crash of the benchmark
             row["check"] = f"{type(exc).__name__}: {str(exc)[:80]}"
