@@ -721,12 +721,19 @@ def exact_cavity(S, W, CT, B, p, nreq, t_edge, ea, eb, fface, nal):
                 if MK[victim] != MK_REQ:
                     if not _remove_tet(T, NB, FM, MK, C2, nc2, STK, victim):
                         degenerate = 1
-                elif m != 0 and bad != 3 and _allowed(AL, nal, m - 1):
+                elif m != 0 and _allowed(AL, nal, m - 1) and (
+                        bad != 3 or (fface >= 0 and _flat_outside(P, T, B.IN, c))):
                     # a required tetrahedron on a subface of a facet p splits (a flat
                     # tetrahedron between two subfaces of one facet, on a facet that is
                     # not axis-parallel): that subface is split by p too, so it joins
                     # C2 and the tetrahedron across it the cavity (instead of answering
-                    # ENCROACHED, whose split met the same flat tetrahedron: a cycle)
+                    # ENCROACHED, whose split met the same flat tetrahedron: a cycle);
+                    # also when the new tetrahedron on it would not be positive, if p
+                    # is put inside a subface (fface) and the required tetrahedron is
+                    # such a flat one outside the domain: p lies on the other subface's
+                    # plane within rounding (answering ENCROACHED there made the split
+                    # of that subface meet p's subface the same way: a cycle of 32
+                    # redirections)
                     if _c2_find(C2, nc2, f, g) < 0:
                         if nc2 == capq:
                             CT[CT_NEED] = 2 * capc
