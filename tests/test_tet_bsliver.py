@@ -1,0 +1,51 @@
+"""Boundary insertions on rotated facets (issue 14): a facet that is planar only within
+rounding has flat tetrahedra outside the domain between its subfaces and the hull.  A
+circumcentre put in one subface used to answer ENCROACHED for the other subface of such
+a flat tetrahedron (the new tetrahedron on it not positive by rounding), whose split
+met the first subface the same way: a cycle of 32 redirections, the target given up.
+
+Figures measured at bench_tet_targets' settings (min_dihedral 15, max_volume = volume /
+3000): before, rotated_lblock 3.96 degrees (96 exhausted redirection chains, 316 targets
+given up), rotated_tunnel 1.82; after, 10.73 (45, 187) and 5.51.  Neither is complete
+yet: the remaining give-ups are edge-midpoint and segment points (see the report).
+"""
+import numpy as np
+import pytest
+
+import lepp
+import plc3d_shapes as Z
+from lepp.quality import tet_summary
+from lepp.tet.check import check_plc_tetmesh
+
+
+def _run(shape):
+    kw, vol = shape()
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 3000)
+    check_plc_tetmesh(m.points, m.tets, m.neighbors, kw["vertices"], kw["facets"],
+                      volume=vol, holes=kw.get("holes"), delaunay=False)
+    return m, tet_summary(m.points, m.tets)["min_dihedral"]
+
+
+def test_rotated_lblock_no_subface_cycle():
+    m, md = _run(Z.rotated_lblock)
+    imp = m.report["improvement"]
+    # measured 10.73 (3.96 before the change)
+    assert md >= 10.0
+    # measured 45 chains of 32 redirections (96 before), 187 targets given up (316)
+    assert imp["redirections_exhausted"] <= 60
+    assert imp["exempt"]["given_up"] <= 220
+    assert not imp["budget_hit"]
+
+
+def test_rotated_tunnel_better():
+    m, md = _run(Z.rotated_tunnel)
+    # measured 5.51 (1.82 before the change)
+    assert md >= 5.0
+
+
+@pytest.mark.parametrize("shape", [Z.lblock, Z.tunnel_block])
+def test_axis_parallel_still_complete(shape):
+    # axis-parallel facets have no flat outside tetrahedra: still complete, 18 degrees
+    m, md = _run(shape)
+    assert m.complete
+    assert md >= 18.0
