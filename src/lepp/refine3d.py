@@ -340,7 +340,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     t2 = time.perf_counter()
     if optimize and any_crit:
         from .tet import optimize as O
-        oo = dict(qfloor=crit["min_q"], vmax=crit["max_vol"])
+        oo = dict(qfloor=crit["min_q"], vmax=crit["max_vol"], boundary=not keep_surface)
         if crit["min_dih"] > 0:
             oo["target"] = max(18.0, crit["min_dih"])
         oo.update(optimize_options or {})

@@ -14,10 +14,12 @@ best of a few candidate positions -- the centroid of its link (Laplacian smoothi
 and random points in a ball of a fraction of its shortest edge, shrinking -- if that
 raises the smallest dihedral angle of its star.  A move is kept only if every
 tetrahedron of the star keeps a strictly positive volume by the exact orient3d, so no
-tetrahedron is ever flat or inverted; a move does not change the topology.  Boundary
-vertices and input vertices stay where they are (so the boundary is kept exactly and
-every input vertex is a vertex at its place); only interior Steiner points move.  After
-a flip or a move the mesh is a valid tetrahedralization but in general no longer
+tetrahedron is ever flat or inverted; a move does not change the topology.  Then the
+boundary Steiner points of the tetrahedra still bad move the same way but within their
+facet's plane or along their input edge (tet/bsmooth.py; not with boundary=False, the
+driver's surface="keep").  Input vertices stay where they are (so every input vertex is
+a vertex at its place, and the facets and input edges are covered as before).  After a
+flip or a move the mesh is a valid tetrahedralization but in general no longer
 Delaunay.
 
     star of v: the tetrahedra with vertex v, found by a search across the faces that
@@ -255,7 +257,7 @@ def next_list(P, T, NB, VT, IN, ALIVE, VIS, stamp, STAR, MK, LIST, n, MOVED, nmo
 
 
 def optimize(eng, imp, target=18.0, passes=6, n_random=8, qfloor=0.0, vmax=0.0,
-             flips=True, before=None):
+             flips=True, before=None, boundary=True):
     """Sliver removal on the tetrahedra whose smallest dihedral angle is below `target`
     (degrees), for at most `passes` passes or until a pass changes nothing (module
     docstring).  eng: refine3d.Engine3; imp: the improver (its scan, trace and visit
@@ -263,16 +265,22 @@ def optimize(eng, imp, target=18.0, passes=6, n_random=8, qfloor=0.0, vmax=0.0,
     min(qfloor, its value before), nor, if vmax > 0, its largest volume above
     max(vmax, its value before) (the driver passes min_quality and max_volume);
     flips=False: smoothing and perturbation only (no topology change); before: the
-    quality scan of the mesh, if the caller has it.
+    quality scan of the mesh, if the caller has it; boundary: also move the boundary
+    Steiner points of the tetrahedra still bad after the interior smoothing, within
+    their facet or along their input edge (tet/bsmooth.py; False: surface="keep", no
+    boundary point moves).
 
     Returns a report: per pass ("passes", a list of dicts) the tetrahedra below target
     at its start ("bad"), the flips by kind ("flip23", "flip32", "flip44",
     "edge_removal": 5 to flip.MAX_RING tetrahedra around the edge) and the vertices
-    moved ("moves"); "moves" (per pass, as before), the target, and the quality
+    moved ("moves": interior; "moved_boundary": facet and segment points,
+    "moved_facet", "moved_segment", "tried_boundary": the movable boundary points
+    tried); "moves" (per pass, interior and boundary), the target, and the quality
     before and after."""
     from .flip import flip_pass, new_flip_work, C_23, C_32, C_44, C_EDGE
     from .._codes import FULL
     from .mesh import CT_SLOTS, CT_FREE
+    from . import bsmooth as BS
     if before is None:
         before = imp.scan()
     FIXED = np.zeros(len(eng.S.P), np.uint8)
@@ -285,6 +293,10 @@ def optimize(eng, imp, target=18.0, passes=6, n_random=8, qfloor=0.0, vmax=0.0,
     MOVED = np.zeros(len(eng.S.P), np.int32)
     FW = new_flip_work()
     COUNTS = np.zeros(8, np.int64)
+    BCOUNTS = np.zeros(4, np.int64)
+    if boundary:
+        PL, PLOK = BS.facet_planes(eng)
+        BW = BS.new_bwork()
     target = float(target)
     n = -1
     LIST = np.zeros(0, np.int32)
@@ -325,7 +337,23 @@ def optimize(eng, imp, target=18.0, passes=6, n_random=8, qfloor=0.0, vmax=0.0,
                                              imp.stamp, STAR, verts, n_random, seed, FIXED,
                                              qfloor, vmax, MOVED)
             m = int(m)
-        rep["moves"] = m
+        mi = m
+        if boundary and nb:
+            # the boundary Steiner points of the tetrahedra still bad
+            MARK[:] = 0
+            if mark_list(S.P, S.T, B.IN, S.ALIVE, LIST, n, target, MARK):
+                MARK[FIXED != 0] = 0
+                verts = np.flatnonzero(MARK).astype(np.int32)
+                BCOUNTS[:] = 0
+                m, imp.stamp, seed = BS.bsmooth_pass(S.P, S.T, S.NB, S.VT, B.IN, B.FM,
+                                                     B.VIS, imp.stamp, STAR, BW, PL, PLOK,
+                                                     verts, n_random, seed, FIXED, qfloor,
+                                                     vmax, MOVED, m, BCOUNTS)
+                m = int(m)
+                rep.update(moved_facet=int(BCOUNTS[0]), moved_segment=int(BCOUNTS[1]),
+                           tried_boundary=int(BCOUNTS[2]))
+        rep["moves"] = mi
+        rep["moved_boundary"] = m - mi
         moves.append(m)
         passes_rep.append(rep)
         imp.record("optimize")
