@@ -156,9 +156,16 @@ def test_optimize_keeps_a_valid_mesh_and_does_not_lower_quality(shape):
     da = dihedral_angles(a.points, a.tets).min()
     db = dihedral_angles(b.points, b.tets).min()
     assert db >= da
-    # boundary vertices do not move
-    onb = np.unique(a.faces)
-    assert np.array_equal(a.points[onb], b.points[onb])
+    # input vertices do not move; boundary Steiner points move within the hull's
+    # facets or along its edges (tet/bsmooth.py): on the hull of X within rounding
+    assert np.array_equal(b.points[:len(X)], X)
+    F = a.points[a.faces]
+    nrm = np.cross(F[:, 1] - F[:, 0], F[:, 2] - F[:, 0])
+    nrm /= np.linalg.norm(nrm, axis=1)[:, None]
+    nrm *= np.sign(((F[:, 0] - X.mean(0)) * nrm).sum(1))[:, None]     # outward
+    onb = np.unique(b.faces)
+    h = ((b.points[onb][:, None, :] - F[None, :, 0]) * nrm[None]).sum(2).max(1)
+    assert np.abs(h).max() <= 1e-12 * np.ptp(X, axis=0).max()
 
 
 def test_tetrahedralize_routes_quality_options():

@@ -256,11 +256,13 @@ def next_list(P, T, NB, VT, IN, ALIVE, VIS, stamp, STAR, MK, LIST, n, MOVED, nmo
     return -1 if full else m
 
 
-def optimize(eng, imp, target=18.0, passes=6, n_random=8, qfloor=0.0, vmax=0.0,
+def optimize(eng, imp, target=18.0, passes=32, n_random=8, qfloor=0.0, vmax=0.0,
              flips=True, before=None, boundary=True):
     """Sliver removal on the tetrahedra whose smallest dihedral angle is below `target`
     (degrees), for at most `passes` passes or until a pass changes nothing (module
-    docstring).  eng: refine3d.Engine3; imp: the improver (its scan, trace and visit
+    docstring; after the first pass the list is short, so later passes are cheap: on
+    the 2,400-facet torus of benchmarks/bench_tet_targets.py boundary moves kept
+    raising the smallest angle until pass 14, from 1.5 after 6 passes to 11.4).  eng: refine3d.Engine3; imp: the improver (its scan, trace and visit
     stamp); qfloor: no operation brings the smallest q of what it touches below
     min(qfloor, its value before), nor, if vmax > 0, its largest volume above
     max(vmax, its value before) (the driver passes min_quality and max_volume);
