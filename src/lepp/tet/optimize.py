@@ -296,9 +296,7 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=8, qfloor=0.0, vmax=0.0,
     FW = new_flip_work()
     COUNTS = np.zeros(8, np.int64)
     BCOUNTS = np.zeros(4, np.int64)
-    if boundary:
-        PL, PLOK = BS.facet_planes(eng)
-        BW = BS.new_bwork()
+    PL = None                              # facet planes, on first use
     target = float(target)
     n = -1
     LIST = np.zeros(0, np.int32)
@@ -346,6 +344,9 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=8, qfloor=0.0, vmax=0.0,
             if mark_list(S.P, S.T, B.IN, S.ALIVE, LIST, n, target, MARK):
                 MARK[FIXED != 0] = 0
                 verts = np.flatnonzero(MARK).astype(np.int32)
+                if PL is None:
+                    PL, PLOK = BS.facet_planes(eng)
+                    BW = BS.new_bwork()
                 BCOUNTS[:] = 0
                 m, imp.stamp, seed = BS.bsmooth_pass(S.P, S.T, S.NB, S.VT, B.IN, B.FM,
                                                      B.VIS, imp.stamp, STAR, BW, PL, PLOK,
