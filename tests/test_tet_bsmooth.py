@@ -200,6 +200,29 @@ SHAPES = {"rotated_lblock": Z.rotated_lblock, "rotated_two_regions": rotated_two
           "schoenhardt": Z.schoenhardt, "box_on_box": lambda: Z.box_on_box(rotate=True)}
 
 
+def _line_offsets(m, V, F):
+    """The largest distance of a mesh vertex to the input edge it lies on (within 1e-9
+    of the diameter of the line, strictly between its ends)."""
+    E = set()
+    for f in F:
+        rings = f["polygons"] if isinstance(f, dict) else [list(np.asarray(f).ravel())]
+        for r in rings:
+            E |= {(min(a, b), max(a, b)) for a, b in zip(r, r[1:] + r[:1])}
+    diam = np.linalg.norm(V.max(0) - V.min(0))
+    X = m.points[np.unique(m.faces)]
+    worst = 0.0
+    for a, b in E:
+        u = V[b] - V[a]
+        L = np.linalg.norm(u)
+        u = u / L
+        t = (X - V[a]) @ u
+        d = np.linalg.norm(X - V[a] - t[:, None] * u, axis=1)
+        near = (d < 1e-9 * diam) & (t > 1e-9 * diam) & (t < L - 1e-9 * diam)
+        if near.any():
+            worst = max(worst, d[near].max())
+    return worst
+
+
 @pytest.mark.parametrize("name", list(SHAPES))
 def test_plc_results_keep_the_surface(name):
     """Boundary points move (facet and segment points), the result passes the PLC
@@ -233,6 +256,9 @@ def test_plc_results_keep_the_surface(name):
     oa = _plane_offsets(a, V, F).max()
     ob = _plane_offsets(b, V, F).max()
     assert oa <= max(2 * ob, 1e-15 * diam)
+    la = _line_offsets(a, V, F)
+    lb = _line_offsets(b, V, F)
+    assert la <= max(2 * lb, 1e-15 * diam)
     # every operation raises the smallest angle of what it touches: never below the
     # mesh before the sliver removal (the two runs' greedy paths differ: no order
     # between them)
@@ -256,3 +282,31 @@ def test_surface_keep_moves_no_boundary_point(monkeypatch):
     seen.clear()
     lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 200)
     assert seen["boundary"] is True
+
+
+def test_points_on_an_internal_facet_move(monkeypatch):
+    """On the turned two_regions, some moved facet points lie on the internal facet
+    (inside tetrahedra on both sides of their subfaces); the result passes the checker,
+    which covers the internal facet too."""
+    seen = {"internal": 0, "moved": 0}
+    real = BS.bsmooth_pass
+
+    def spy(P, T, NB, VT, IN, FM, *rest):
+        MOVED, nmoved = rest[-3], rest[-2]
+        m, stamp, seed = real(P, T, NB, VT, IN, FM, *rest)
+        T4 = T.reshape(-1, 4)
+        for v in MOVED[nmoved:m]:
+            seen["moved"] += 1
+            for t in np.flatnonzero(np.any(T4 == v, axis=1)):
+                if any(FM[4 * t + k] and T[4 * t + k] != v and IN[t] and
+                       IN[NB[4 * t + k] >> 2] for k in range(4)):
+                    seen["internal"] += 1
+                    break
+        return m, stamp, seed
+    monkeypatch.setattr(BS, "bsmooth_pass", spy)
+    kw, vol = rotated_two_regions()
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 1000)
+    assert seen["moved"] > 0 and seen["internal"] > 0
+    check_plc_tetmesh(m.points, m.tets, m.neighbors, kw["vertices"], kw["facets"],
+                      volume=vol, delaunay=False)
+    assert np.array_equal(m.points[:len(kw["vertices"])], kw["vertices"])
