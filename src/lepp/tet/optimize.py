@@ -257,12 +257,16 @@ def next_list(P, T, NB, VT, IN, ALIVE, VIS, stamp, STAR, MK, LIST, n, MOVED, nmo
 
 
 def optimize(eng, imp, target=18.0, passes=32, n_random=8, qfloor=0.0, vmax=0.0,
-             flips=True, before=None, boundary=True):
+             flips=True, before=None, boundary=True, work_factor=3.0):
     """Sliver removal on the tetrahedra whose smallest dihedral angle is below `target`
     (degrees), for at most `passes` passes or until a pass changes nothing (module
     docstring; after the first pass the list is short, so later passes are cheap: on
     the 2,400-facet torus of benchmarks/bench_tet_targets.py boundary moves kept
-    raising the smallest angle until pass 14, from 1.5 after 6 passes to 11.4).  eng: refine3d.Engine3; imp: the improver (its scan, trace and visit
+    raising the smallest angle until pass 14, from 1.5 after 6 passes to 11.4); and
+    no pass starts once the passes after the first have looked at more than
+    work_factor times as many tetrahedra as the first (where most bad tetrahedra
+    cannot be helped, as at the small input angles of bumpy_sphere, every pass would
+    try them all again for little gain).  eng: refine3d.Engine3; imp: the improver (its scan, trace and visit
     stamp); qfloor: no operation brings the smallest q of what it touches below
     min(qfloor, its value before), nor, if vmax > 0, its largest volume above
     max(vmax, its value before) (the driver passes min_quality and max_volume);
@@ -300,6 +304,7 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=8, qfloor=0.0, vmax=0.0,
     target = float(target)
     n = -1
     LIST = np.zeros(0, np.int32)
+    work = 0
     for _ in range(passes):
         S, B = eng.S, eng.B
         if imp.stamp > 2 ** 31 - 2 ** 24:
@@ -311,6 +316,10 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=8, qfloor=0.0, vmax=0.0,
             n = int(list_bad(S.P, S.T, B.IN, S.ALIVE, ns, target, LIST))
         if n == 0:
             break
+        if passes_rep and work > work_factor * passes_rep[0]["bad"]:
+            break                              # the work bound (docstring)
+        if passes_rep:
+            work += n
         rep = {"bad": n}
         COUNTS[:] = 0
         if flips:
