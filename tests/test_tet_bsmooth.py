@@ -40,7 +40,7 @@ def _star_min(eng, v, check=True):
     return dihedral_angles(P, T[star]).min()
 
 
-def _move(eng, v, fixed_all_but=None, n_random=16, seed=12345):
+def _move(eng, v, n_random=16, seed=12345):
     """smooth_boundary_vertex on input vertex v with every other vertex fixed."""
     FIXED = np.ones(len(eng.S.P), np.uint8)
     FIXED[v + FIRST] = 0
@@ -179,10 +179,11 @@ def _plane_offsets(m, V, F):
     X = m.points[m.faces]                                  # (faces, 3, 3)
     D = np.stack([np.abs((X - c) @ n).max(1) for c, n in planes], 1)
     best = D.argmin(1)
+    C = np.array([planes[b][0] for b in best])
+    N = np.array([planes[b][1] for b in best])
     off = np.zeros(len(m.points))
     for k in range(3):
-        np.maximum.at(off, m.faces[:, k], np.abs(((X[:, k] - np.array(
-            [planes[b][0] for b in best])) * np.array([planes[b][1] for b in best])).sum(1)))
+        np.maximum.at(off, m.faces[:, k], np.abs(((X[:, k] - C) * N).sum(1)))
     return off
 
 

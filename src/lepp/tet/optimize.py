@@ -266,10 +266,11 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=8, qfloor=0.0, vmax=0.0,
     no pass starts once the passes after the first have looked at more than
     work_factor times as many tetrahedra as the first (where most bad tetrahedra
     cannot be helped, as at the small input angles of bumpy_sphere, every pass would
-    try them all again for little gain).  eng: refine3d.Engine3; imp: the improver (its scan, trace and visit
-    stamp); qfloor: no operation brings the smallest q of what it touches below
-    min(qfloor, its value before), nor, if vmax > 0, its largest volume above
-    max(vmax, its value before) (the driver passes min_quality and max_volume);
+    try them all again for little gain).  eng: refine3d.Engine3; imp: the improver
+    (its scan, trace and visit stamp); qfloor: no operation brings the smallest q of
+    what it touches below min(qfloor, its value before), nor, if vmax > 0, its
+    largest volume above max(vmax, its value before) (the driver passes min_quality
+    and max_volume);
     flips=False: smoothing and perturbation only (no topology change); before: the
     quality scan of the mesh, if the caller has it; boundary: also move the boundary
     Steiner points of the tetrahedra still bad after the interior smoothing, within
