@@ -256,7 +256,7 @@ def next_list(P, T, NB, VT, IN, ALIVE, VIS, stamp, STAR, MK, LIST, n, MOVED, nmo
     return -1 if full else m
 
 
-def optimize(eng, imp, target=18.0, passes=32, n_random=8, qfloor=0.0, vmax=0.0,
+def optimize(eng, imp, target=18.0, passes=32, n_random=16, qfloor=0.0, vmax=0.0,
              flips=True, before=None, boundary=True, work_factor=3.0):
     """Sliver removal on the tetrahedra whose smallest dihedral angle is below `target`
     (degrees), for at most `passes` passes or until a pass changes nothing (module
