@@ -47,7 +47,7 @@ class Engine3:
     """The improvement state: TetState (with the infinite vertex), work arrays, boundary
     marks, capacities."""
 
-    def __init__(self, X, tets, inside, subfaces, facet_of):
+    def __init__(self, X, tets, inside, subfaces, facet_of, cavity_cap=256):
         X = np.ascontiguousarray(X, np.float64)
         tets = np.asarray(tets, np.int64)
         n = len(X)
@@ -89,10 +89,10 @@ class Engine3:
         ID[FIRST:nv] = np.arange(n)
         self.S = TetState(P=P, T=T, NB=NB, VT=VT, ALIVE=ALIVE,
                           DUP=np.full(vcap, -1, np.int32), ID=ID)
-        self.W = new_work(cap, 256, 10)
+        self.W = new_work(cap, cavity_cap, 10)
         self.CT = np.zeros(CT_SIZE, np.int64)
         self.CT[CT_SLOTS] = m
-        self.B = K.new_boundary(cap, 256)
+        self.B = K.new_boundary(cap, cavity_cap)
         # IN: 0 outside, else 1 + the tetrahedron's volume class (improve_tets); a new
         # tetrahedron copies IN from the cavity tetrahedron it replaces, so the class
         # follows the region (cavities cross no subface but those they split)
@@ -227,7 +227,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
                  max_radius_edge=None, max_volume=None, size=None, max_vertices=None,
                  variant="ordered", optimize=True, trace=False, subface_point="circumcenter",
                  max_per_target=64, optimize_options=None, tet_max_volume=None,
-                 keep_surface=False, small_angles=None, progress=False):
+                 keep_surface=False, small_angles=None, progress=False, _cavity_cap=256):
     """Improve a conforming Delaunay tetrahedralization by 3D LEPP-Delaunay insertion.
 
     points          float64 (n, 3): the vertices (input first; kept first, in order)
@@ -267,7 +267,8 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     angle below it is exempt (not a target; report["exempt"]["input_angle_tets"]).
     progress: a one-line progress bar on stderr
     (tqdm when installed): vertices and queued targets while improving, then the sliver
-    removal passes; it does not change the mesh.
+    removal passes; it does not change the mesh.  _cavity_cap: the initial cavity
+    capacity of the work arrays (for the tests: the mesh does not depend on it).
 
     Returns a TetMesh of the inside tetrahedra (points: all the points, input first,
     then the added ones; faces: the boundary of the domain and the faces of internal
@@ -308,7 +309,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
         facet_markers = np.ones(n_facets, np.int32)
     facet_markers = np.asarray(facet_markers, np.int32)
     labels, vbounds = _volume_classes(inside, tet_max_volume, max_volume, len(tets))
-    eng = Engine3(X, tets, labels, subfaces, subface_facets)
+    eng = Engine3(X, tets, labels, subfaces, subface_facets, cavity_cap=_cavity_cap)
     crit = dict(min_q=float(min_quality or 0.0), min_dih=float(min_dihedral or 0.0),
                 max_rho=float(max_radius_edge or 0.0), max_vol=float(vbounds[1]))
     pos = vbounds[vbounds > 0]
@@ -669,6 +670,12 @@ class _Improver:
                 if self.stamp > 2 ** 31 - 2 ** 20:
                     eng.B.VIS[:] = 0
                     self.stamp = 0
+                if len(OUTT) < 4 * len(eng.W.CAV) + 1024:
+                    # improve_target pauses while OUTT might not hold one more
+                    # insertion's tetrahedra (2 len(CAV)): with a cavity capacity of
+                    # 32768 or more a fixed 65536 would pause before every insertion
+                    # and the loop would spin without progress
+                    OUTT = np.zeros(4 * len(eng.W.CAV) + 1024, np.int32)
                 OUTT[0] = 0
                 code, nv, used, stamp = K.improve_target(
                     eng.S, eng.W, eng.CT, eng.B, s, verts[0], verts[1], verts[2], verts[3],
@@ -694,6 +701,10 @@ class _Improver:
                     eng._grow_work()
                     continue
                 if code == PAUSE and left > 0:
+                    if used == 0 and n == 0:
+                        # no progress possible (cannot happen with OUTT sized above):
+                        # give the target up rather than spin
+                        break
                     continue
                 if code == BUDGET:
                     self.budget_hit = True
