@@ -223,6 +223,7 @@ def _tetrahedralize(points, facets, holes, regions, facet_markers, surface, max_
     if _wants_improvement(quality):
         from .refine3d import improve_tets
         m = improve_tets(X, tets, **quality)
+        m.report.pop("tet_face_facets")
         m.report.update(delaunay=report)
         return m
     return TetMesh(points=X, tets=tets, neighbors=nbr, faces=faces,
@@ -240,7 +241,7 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
     (tet/recover.Conformer), carving (tet/recover.carve)."""
     import time
     from .plc import validate
-    from .tet.recover import Conformer, carve, carve_flat
+    from .tet.recover import Conformer, carve_flat, label_tets
     if surface not in ("refine", "keep"):
         raise InputError(f"surface must be 'refine' or 'keep', got {surface!r}")
     t0 = time.perf_counter()
@@ -299,13 +300,12 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
                              "quality improvement needs a conforming mesh")
         improved = _improve_plc(plc, P, tets, keep, face_facet, quality, reg_vol,
                                 keep_surface=(surface == "keep"), small_angles=small)
-        # the improved mesh, in PLC numbering; carved already (inside tetrahedra only)
-        P, tets, nbr = improved.points, improved.tets.astype(np.int64), improved.neighbors
-        sub = {}
-        for f, tri in zip(improved.report["face_facets"].tolist(), improved.faces):
-            sub.setdefault(f, []).append(tri)
-        sub = {f: np.asarray(G, np.int64) for f, G in sub.items()}
-        label, face_facet = carve(plc._replace(holes=np.zeros((0, 3))), P, tets, nbr, sub)
+        # the improved mesh, in PLC numbering; carved already (inside tetrahedra only),
+        # the facet of each tetrahedron face from the improvement's facet marks: only
+        # the regions are labelled again (recover.label_tets)
+        P, tets, nbr = improved.points, improved.tets, improved.neighbors
+        face_facet = improved.report.pop("tet_face_facets")
+        label = label_tets(plc._replace(holes=np.zeros((0, 3))), P, tets, nbr, face_facet)
         keep = label != -1
     # output numbering: PLC point i -> its first input index; Steiner points after the input
     first = np.empty(n, np.int64)

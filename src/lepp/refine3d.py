@@ -140,25 +140,29 @@ class Engine3:
 
     # ------------------------------------------------------------------ output
     def result(self):
-        """(points, tets, neighbors, faces, face facet ids) with input numbering first:
-        vertex v is point v - FIRST; only the inside tetrahedra."""
+        """(points, tets, neighbors, faces, face facet ids, tet face facets) with input
+        numbering first: vertex v is point v - FIRST; only the inside tetrahedra; the
+        last (t, 4) int32, the facet id of each face of each tetrahedron (-1: none)."""
         S, B = self.S, self.B
         ns = int(self.CT[CT_SLOTS])
-        alive = S.ALIVE[:ns].copy()
-        keep = (alive == 1) & (B.IN[:ns] != 0)
+        keep = (S.ALIVE[:ns] == 1) & (B.IN[:ns] != 0)
         vmap = np.arange(len(S.P), dtype=np.int32) - FIRST
-        tmp_alive = keep.astype(np.uint8)
-        tets, nbr = compact(S.T, S.NB, tmp_alive, ns, vmap)
+        tets, nbr = compact(S.T, S.NB, keep.view(np.uint8), ns, vmap)
+        del vmap
         # boundary faces of the inside set and faces of internal facets (once, from the
         # tetrahedron of the smaller index), with their facet marks
         slots = np.flatnonzero(keep)
-        FMs = B.FM[: 4 * ns].reshape(-1, 4)[slots]
-        own = np.arange(len(tets))[:, None]
-        ti, k = np.nonzero((nbr < 0) | ((FMs > 0) & (nbr > own)))
-        faces = tets[ti[:, None], OUT[k]].astype(np.int32)
-        fmark = FMs[ti, k] - 1
+        del keep
+        FF = B.FM[: 4 * ns].reshape(-1, 4)[slots]
+        del slots
+        FF -= 1
+        own = np.arange(len(tets), dtype=np.int32)[:, None]
+        ti, k = np.nonzero((nbr < 0) | ((FF >= 0) & (nbr > own)))
+        del own
+        faces = tets[ti[:, None], OUT[k]]
+        fmark = FF[ti, k]
         points = S.P[FIRST:self.nv].copy()
-        return points, tets, nbr, faces, fmark
+        return points, tets, nbr, faces, fmark, FF
 
 
 def hull_facets(X, tets):
@@ -273,7 +277,8 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     Returns a TetMesh of the inside tetrahedra (points: all the points, input first,
     then the added ones; faces: the boundary of the domain and the faces of internal
     facets, with face_markers from the facets and their facet ids in
-    report["face_facets"]), ``complete`` (no bad tetrahedron left but exempt ones) and
+    report["face_facets"]; report["tet_face_facets"] int32 (t, 4): the facet id of
+    each face of each tetrahedron, -1 on none), ``complete`` (no bad tetrahedron left but exempt ones) and
     ``report``: inserted (and by kind: interior, facet, segment points), encroachments
     (redirected insertions), targets, exempt {"given_up": targets given up after
     max_per_target insertions or with no insertion possible (they stay bad: not
@@ -357,12 +362,15 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     if own_bar:
         imp.bar.close()
     report["time_optimize"] = time.perf_counter() - t2
-    pts, T, nbr, faces, fmark = eng.result()
+    n_bad, n_keep, n_input = imp.count_bad()
+    pts, T, nbr, faces, fmark, tff = eng.result()
+    # the engine's arrays are no longer needed: free them before the mesh is built
+    del eng.S, eng.W, eng.B
+    imp.heap = None
     report["time_total"] = time.perf_counter() - t0
     report["after_improvement"] = before
     if opt_report is not None:
         report["optimize"] = opt_report
-    n_bad, n_keep, n_input = imp.count_bad()
     still_bad = n_bad - n_keep
     report["still_bad"] = still_bad
     report["exempt"] = {"given_up": imp.exempt, "surface_keep": len(imp.forbidden),
@@ -371,6 +379,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     fm = facet_markers[np.clip(fmark, 0, max(n_facets - 1, 0))] if n_facets else \
         np.ones(len(faces), np.int32)
     report["face_facets"] = np.asarray(fmark, np.int32)
+    report["tet_face_facets"] = tff
     return TetMesh(points=pts, tets=T, neighbors=nbr, faces=faces,
                    face_markers=np.asarray(fm, np.int32), complete=complete,
                    report=report, trace=imp.trace_arrays() if trace else None)

@@ -759,13 +759,13 @@ class Conformer:
 def carve(plc, P, tets, nbr, subfaces):
     """Labels of the tetrahedra: -1 removed (exterior or hole), else the region index
     (row of plc.regions) or -2 (in no region); the subface of each tet face (facet
-    index, -1 none)."""
+    index, -1 none; int32 (t, 4))."""
     t = len(tets)
     fid_keys, fid = [], []
     for f, G in subfaces.items():
         if len(G):
             fid_keys.append(face_keys(G))
-            fid.append(np.full(len(G), f, np.int64))
+            fid.append(np.full(len(G), f, np.int32))
     if fid_keys:
         K = np.concatenate(fid_keys)
         Fi = np.concatenate(fid)
@@ -773,13 +773,33 @@ def carve(plc, P, tets, nbr, subfaces):
         K, Fi = K[o], Fi[o]
     else:
         K = np.zeros(0, np.int64)
-        Fi = np.zeros(0, np.int64)
-    tk = face_keys(tets[:, OUT])
-    hit = _member(K, tk)
-    face_facet = np.full(len(tk), -1, np.int64)
-    if hit.any():
-        face_facet[hit] = Fi[np.searchsorted(K, tk[hit])]
+        Fi = np.zeros(0, np.int32)
+    # the keys of the tetrahedra's faces (face_keys without its copies: a fresh (4t, 3)
+    # int64 array sorted in place, then packed into its first column)
+    F = np.asarray(tets, np.int64)[:, OUT].reshape(-1, 3)
+    F.sort(axis=1)
+    tk = F[:, 0]
+    tk <<= 42
+    tk |= F[:, 1] << 21
+    tk |= F[:, 2]
+    tk = tk.copy()
+    del F
+    face_facet = np.full(len(tk), -1, np.int32)
+    if len(K):
+        i = np.minimum(np.searchsorted(K, tk), len(K) - 1)
+        hit = K[i] == tk
+        face_facet[hit] = Fi[i[hit]]
+        del i, hit
+    del tk
     face_facet = face_facet.reshape(t, 4)
+    return label_tets(plc, P, tets, nbr, face_facet), face_facet
+
+
+def label_tets(plc, P, tets, nbr, face_facet):
+    """carve's labels from the facet of each tet face (face_facet (t, 4), -1 none): the
+    tetrahedra reached from the hull, or from a hole seed, without crossing a facet face
+    are removed (-1), those reached from a region seed get its index, the rest -2."""
+    t = len(tets)
     blocked = face_facet >= 0
     nbr = np.asarray(nbr, np.int64)
     label = np.full(t, -1, np.int64)
@@ -796,7 +816,7 @@ def carve(plc, P, tets, nbr, subfaces):
             flood(nbr, blocked, label, np.array([s], np.int64), r, stack)
     label[label == -1] = -2
     label[label == REMOVED] = -1
-    return label, face_facet
+    return label
 
 
 # --------------------------------------------------------------------------- flat tets
