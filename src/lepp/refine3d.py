@@ -363,10 +363,12 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
         imp.bar.close()
     report["time_optimize"] = time.perf_counter() - t2
     n_bad, n_keep, n_input = imp.count_bad()
-    pts, T, nbr, faces, fmark, tff = eng.result()
-    # the engine's arrays are no longer needed: free them before the mesh is built
-    del eng.S, eng.W, eng.B
+    # the queue and the work arrays are no longer needed: freed before the result is
+    # built, and the rest of the engine after it
     imp.heap = None
+    del eng.W
+    pts, T, nbr, faces, fmark, tff = eng.result()
+    del eng.S, eng.B
     report["time_total"] = time.perf_counter() - t0
     report["after_improvement"] = before
     if opt_report is not None:

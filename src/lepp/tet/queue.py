@@ -36,7 +36,7 @@ def new_heap(cap):
 
 
 def grow_heap(H, need):
-    cap = max(2 * len(H.HK), int(need))
+    cap = max(len(H.HK) + len(H.HK) // 2 + 16, int(need))   # 1.5x: see tet/mesh.grow_tets
     n = int(H.HN[0])
     out = new_heap(cap)
     out.HK[:n] = H.HK[:n]
