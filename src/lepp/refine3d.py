@@ -139,10 +139,10 @@ class Engine3:
         return tuple(int(x) for x in self.S.T[b:b + 4])
 
     # ------------------------------------------------------------------ output
-    def result(self):
-        """(points, tets, neighbors, faces, face facet ids, tet face facets) with input
-        numbering first: vertex v is point v - FIRST; only the inside tetrahedra; the
-        last (t, 4) int32, the facet id of each face of each tetrahedron (-1: none)."""
+    def result(self, tet_faces=False):
+        """(points, tets, neighbors, faces, face facet ids) with input numbering first:
+        vertex v is point v - FIRST; only the inside tetrahedra.  With tet_faces, also
+        (t, 4) int32: the facet id of each face of each tetrahedron (-1: none)."""
         S, B = self.S, self.B
         ns = int(self.CT[CT_SLOTS])
         keep = (S.ALIVE[:ns] == 1) & (B.IN[:ns] != 0)
@@ -162,7 +162,9 @@ class Engine3:
         faces = tets[ti[:, None], OUT[k]]
         fmark = FF[ti, k]
         points = S.P[FIRST:self.nv].copy()
-        return points, tets, nbr, faces, fmark, FF
+        if tet_faces:
+            return points, tets, nbr, faces, fmark, FF
+        return points, tets, nbr, faces, fmark
 
 
 def hull_facets(X, tets):
@@ -367,7 +369,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     # built, and the rest of the engine after it
     imp.heap = None
     del eng.W
-    pts, T, nbr, faces, fmark, tff = eng.result()
+    pts, T, nbr, faces, fmark, tff = eng.result(tet_faces=True)
     del eng.S, eng.B
     report["time_total"] = time.perf_counter() - t0
     report["after_improvement"] = before
