@@ -47,7 +47,7 @@ class Engine3:
     """The improvement state: TetState (with the infinite vertex), work arrays, boundary
     marks, capacities."""
 
-    def __init__(self, X, tets, inside, subfaces, facet_of):
+    def __init__(self, X, tets, inside, subfaces, facet_of, cavity_cap=256):
         X = np.ascontiguousarray(X, np.float64)
         tets = np.asarray(tets, np.int64)
         n = len(X)
@@ -89,10 +89,10 @@ class Engine3:
         ID[FIRST:nv] = np.arange(n)
         self.S = TetState(P=P, T=T, NB=NB, VT=VT, ALIVE=ALIVE,
                           DUP=np.full(vcap, -1, np.int32), ID=ID)
-        self.W = new_work(cap, 256, 10)
+        self.W = new_work(cap, cavity_cap, 10)
         self.CT = np.zeros(CT_SIZE, np.int64)
         self.CT[CT_SLOTS] = m
-        self.B = K.new_boundary(cap, 256)
+        self.B = K.new_boundary(cap, cavity_cap)
         # IN: 0 outside, else 1 + the tetrahedron's volume class (improve_tets); a new
         # tetrahedron copies IN from the cavity tetrahedron it replaces, so the class
         # follows the region (cavities cross no subface but those they split)
@@ -139,25 +139,31 @@ class Engine3:
         return tuple(int(x) for x in self.S.T[b:b + 4])
 
     # ------------------------------------------------------------------ output
-    def result(self):
+    def result(self, tet_faces=False):
         """(points, tets, neighbors, faces, face facet ids) with input numbering first:
-        vertex v is point v - FIRST; only the inside tetrahedra."""
+        vertex v is point v - FIRST; only the inside tetrahedra.  With tet_faces, also
+        (t, 4) int32: the facet id of each face of each tetrahedron (-1: none)."""
         S, B = self.S, self.B
         ns = int(self.CT[CT_SLOTS])
-        alive = S.ALIVE[:ns].copy()
-        keep = (alive == 1) & (B.IN[:ns] != 0)
+        keep = (S.ALIVE[:ns] == 1) & (B.IN[:ns] != 0)
         vmap = np.arange(len(S.P), dtype=np.int32) - FIRST
-        tmp_alive = keep.astype(np.uint8)
-        tets, nbr = compact(S.T, S.NB, tmp_alive, ns, vmap)
+        tets, nbr = compact(S.T, S.NB, keep.view(np.uint8), ns, vmap)
+        del vmap
         # boundary faces of the inside set and faces of internal facets (once, from the
         # tetrahedron of the smaller index), with their facet marks
         slots = np.flatnonzero(keep)
-        FMs = B.FM[: 4 * ns].reshape(-1, 4)[slots]
-        own = np.arange(len(tets))[:, None]
-        ti, k = np.nonzero((nbr < 0) | ((FMs > 0) & (nbr > own)))
-        faces = tets[ti[:, None], OUT[k]].astype(np.int32)
-        fmark = FMs[ti, k] - 1
+        del keep
+        FF = B.FM[: 4 * ns].reshape(-1, 4)[slots]
+        del slots
+        FF -= 1
+        own = np.arange(len(tets), dtype=np.int32)[:, None]
+        ti, k = np.nonzero((nbr < 0) | ((FF >= 0) & (nbr > own)))
+        del own
+        faces = tets[ti[:, None], OUT[k]]
+        fmark = FF[ti, k]
         points = S.P[FIRST:self.nv].copy()
+        if tet_faces:
+            return points, tets, nbr, faces, fmark, FF
         return points, tets, nbr, faces, fmark
 
 
@@ -227,7 +233,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
                  max_radius_edge=None, max_volume=None, size=None, max_vertices=None,
                  variant="ordered", optimize=True, trace=False, subface_point="circumcenter",
                  max_per_target=64, optimize_options=None, tet_max_volume=None,
-                 keep_surface=False, small_angles=None, progress=False):
+                 keep_surface=False, small_angles=None, progress=False, _cavity_cap=256):
     """Improve a conforming Delaunay tetrahedralization by 3D LEPP-Delaunay insertion.
 
     points          float64 (n, 3): the vertices (input first; kept first, in order)
@@ -267,12 +273,14 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     angle below it is exempt (not a target; report["exempt"]["input_angle_tets"]).
     progress: a one-line progress bar on stderr
     (tqdm when installed): vertices and queued targets while improving, then the sliver
-    removal passes; it does not change the mesh.
+    removal passes; it does not change the mesh.  _cavity_cap: the initial cavity
+    capacity of the work arrays (for the tests: the mesh does not depend on it).
 
     Returns a TetMesh of the inside tetrahedra (points: all the points, input first,
     then the added ones; faces: the boundary of the domain and the faces of internal
     facets, with face_markers from the facets and their facet ids in
-    report["face_facets"]), ``complete`` (no bad tetrahedron left but exempt ones) and
+    report["face_facets"]; report["tet_face_facets"] int32 (t, 4): the facet id of
+    each face of each tetrahedron, -1 on none), ``complete`` (no bad tetrahedron left but exempt ones) and
     ``report``: inserted (and by kind: interior, facet, segment points), encroachments
     (redirected insertions), targets, exempt {"given_up": targets given up after
     max_per_target insertions or with no insertion possible (they stay bad: not
@@ -308,7 +316,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
         facet_markers = np.ones(n_facets, np.int32)
     facet_markers = np.asarray(facet_markers, np.int32)
     labels, vbounds = _volume_classes(inside, tet_max_volume, max_volume, len(tets))
-    eng = Engine3(X, tets, labels, subfaces, subface_facets)
+    eng = Engine3(X, tets, labels, subfaces, subface_facets, cavity_cap=_cavity_cap)
     crit = dict(min_q=float(min_quality or 0.0), min_dih=float(min_dihedral or 0.0),
                 max_rho=float(max_radius_edge or 0.0), max_vol=float(vbounds[1]))
     pos = vbounds[vbounds > 0]
@@ -356,12 +364,17 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     if own_bar:
         imp.bar.close()
     report["time_optimize"] = time.perf_counter() - t2
-    pts, T, nbr, faces, fmark = eng.result()
+    n_bad, n_keep, n_input = imp.count_bad()
+    # the queue and the work arrays are no longer needed: freed before the result is
+    # built, and the rest of the engine after it
+    imp.heap = None
+    del eng.W
+    pts, T, nbr, faces, fmark, tff = eng.result(tet_faces=True)
+    del eng.S, eng.B
     report["time_total"] = time.perf_counter() - t0
     report["after_improvement"] = before
     if opt_report is not None:
         report["optimize"] = opt_report
-    n_bad, n_keep, n_input = imp.count_bad()
     still_bad = n_bad - n_keep
     report["still_bad"] = still_bad
     report["exempt"] = {"given_up": imp.exempt, "surface_keep": len(imp.forbidden),
@@ -370,6 +383,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     fm = facet_markers[np.clip(fmark, 0, max(n_facets - 1, 0))] if n_facets else \
         np.ones(len(faces), np.int32)
     report["face_facets"] = np.asarray(fmark, np.int32)
+    report["tet_face_facets"] = tff
     return TetMesh(points=pts, tets=T, neighbors=nbr, faces=faces,
                    face_markers=np.asarray(fm, np.int32), complete=complete,
                    report=report, trace=imp.trace_arrays() if trace else None)
@@ -669,6 +683,12 @@ class _Improver:
                 if self.stamp > 2 ** 31 - 2 ** 20:
                     eng.B.VIS[:] = 0
                     self.stamp = 0
+                if len(OUTT) < 4 * len(eng.W.CAV) + 1024:
+                    # improve_target pauses while OUTT might not hold one more
+                    # insertion's tetrahedra (2 len(CAV)): with a cavity capacity of
+                    # 32768 or more a fixed 65536 would pause before every insertion
+                    # and the loop would spin without progress
+                    OUTT = np.zeros(4 * len(eng.W.CAV) + 1024, np.int32)
                 OUTT[0] = 0
                 code, nv, used, stamp = K.improve_target(
                     eng.S, eng.W, eng.CT, eng.B, s, verts[0], verts[1], verts[2], verts[3],
@@ -694,6 +714,10 @@ class _Improver:
                     eng._grow_work()
                     continue
                 if code == PAUSE and left > 0:
+                    if used == 0 and n == 0:
+                        # no progress possible (cannot happen with OUTT sized above):
+                        # give the target up rather than spin
+                        break
                     continue
                 if code == BUDGET:
                     self.budget_hit = True
