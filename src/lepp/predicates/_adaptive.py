@@ -188,6 +188,51 @@ def incircle_fast(ax, ay, bx, by, cx, cy, dx, dy):
             + clift * (adx * bdy - bdx * ady))
 
 
+@njit(refcount=False)
+def _lift2_scale_ws(elen, e, x, y, h, ws):
+    """``h = (x*x + y*y) * e`` exactly, as _exact.lift2_scale_into computes it, with
+    the caller's scratch ``ws`` (10 * elen components) instead of allocated arrays;
+    ``h`` needs ``8 * elen`` components.  Returns the length of ``h``."""
+    t = ws[0:2 * elen]
+    tx = ws[2 * elen:6 * elen]
+    ty = ws[6 * elen:10 * elen]
+    tlen = scale_expansion_zeroelim(elen, e, x, t)
+    txlen = scale_expansion_zeroelim(tlen, t, x, tx)
+    tlen = scale_expansion_zeroelim(elen, e, y, t)
+    tylen = scale_expansion_zeroelim(tlen, t, y, ty)
+    return fast_expansion_sum_zeroelim(txlen, tx, tylen, ty, h)
+
+
+@njit(refcount=False)
+def _incircle_b(adx, ady, bdx, bdy, cdx, cdy, w):
+    """Stage B of :func:`incircle`: the estimate of alift*bc + blift*ca + clift*ab
+    computed exactly for the rounded differences, in the work array ``w`` (300
+    components, allocated once by the caller: the same arithmetic as
+    _exact.lift2_scale_into and sum3_into, which allocate their own arrays; on
+    cocircular input, where every test comes here, those 18 allocations were
+    half its cost)::
+
+        w[0:4] m    w[4:36] ta    w[36:68] tb    w[68:100] tc
+        w[100:140] scratch of _lift2_scale_ws    w[140:204] ta + tb    w[204:300] fin
+    """
+    m = w[0:4]
+    ta = w[4:36]
+    tb = w[36:68]
+    tc = w[68:100]
+    ws = w[100:140]
+    tab = w[140:204]
+    fin = w[204:300]
+    cross_product_into(bdx, bdy, cdx, cdy, m)
+    talen = _lift2_scale_ws(4, m, adx, ady, ta, ws)
+    cross_product_into(cdx, cdy, adx, ady, m)
+    tblen = _lift2_scale_ws(4, m, bdx, bdy, tb, ws)
+    cross_product_into(adx, ady, bdx, bdy, m)
+    tclen = _lift2_scale_ws(4, m, cdx, cdy, tc, ws)
+    tablen = fast_expansion_sum_zeroelim(talen, ta, tblen, tb, tab)
+    finlen = fast_expansion_sum_zeroelim(tablen, tab, tclen, tc, fin)
+    return estimate(finlen, fin)
+
+
 @njit
 def _incircle_adapt(ax, ay, bx, by, cx, cy, dx, dy, permanent):
     """Stages B-D of :func:`incircle` (``permanent`` from stage A)."""
@@ -200,19 +245,8 @@ def _incircle_adapt(ax, ay, bx, by, cx, cy, dx, dy, permanent):
 
     # Stage B: alift*bc + blift*ca + clift*ab exactly, for the rounded
     # differences (bc = bdx*cdy - cdx*bdy, etc.).  At most 96 components.
-    m = np.empty(4, dtype=np.float64)
-    ta = np.empty(32, dtype=np.float64)
-    tb = np.empty(32, dtype=np.float64)
-    tc = np.empty(32, dtype=np.float64)
-    fin = np.empty(96, dtype=np.float64)
-    cross_product_into(bdx, bdy, cdx, cdy, m)
-    talen = lift2_scale_into(4, m, adx, ady, ta)
-    cross_product_into(cdx, cdy, adx, ady, m)
-    tblen = lift2_scale_into(4, m, bdx, bdy, tb)
-    cross_product_into(adx, ady, bdx, bdy, m)
-    tclen = lift2_scale_into(4, m, cdx, cdy, tc)
-    finlen = sum3_into(talen, ta, tblen, tb, tclen, tc, fin)
-    det = estimate(finlen, fin)
+    w = np.empty(300, dtype=np.float64)
+    det = _incircle_b(adx, ady, bdx, bdy, cdx, cdy, w)
     errbound = ICCERRBOUND_B * permanent
     if det >= errbound or -det >= errbound:
         return det
