@@ -636,7 +636,14 @@ def quality_summary(M, n_tri, e_deg):
 def find_apexes(M, n_tri, shell_rad, small_rad, APEX):
     """APEX[v] = 1 where two constrained edges meet at a domain angle below shell_rad
     (concentric-shell splits), 2 where one such wedge is below small_rad as well (a small
-    input angle: tri/criteria.py)."""
+    input angle: tri/criteria.py).
+
+    Each wedge is measured once, from its first corner: the corner whose leaving edge
+    (3 t + k) is constrained or on the boundary, where criteria.wedge_angle's clockwise
+    walk stops at once.  Every wedge has exactly one such corner, and every corner of a
+    wedge gives the same two bounding edges (the same atan2 of the same numbers), so
+    APEX is what measuring every corner gave, for about a third of the walks and
+    arctangents (the largest part of this pass on small inputs)."""
     V = M.V
     TW = M.TW
     C = M.C
@@ -651,7 +658,8 @@ def find_apexes(M, n_tri, shell_rad, small_rad, APEX):
             continue
         for k in range(3):
             v = V[3 * t + k]
-            if onseg[v] and APEX[v] != 2:
+            e = 3 * t + k
+            if onseg[v] and APEX[v] != 2 and (C[e] != 0 or TW[e] < 0):
                 w = wedge_angle(M, t, k)
                 if w < small_rad:
                     APEX[v] = 2

@@ -241,7 +241,14 @@ def _clip(P, S, o, m, r0, APEX, B, amax):
             if not (orient2d(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1]) > 0.0):
                 continue
             ok = True
-            for j in range(m):
+            # every vertex of the polygon (clipped ones too), starting after c: the
+            # vertices next to the ear are the likeliest inside its circle, and the
+            # test has no side effect, so the order changes only how soon it fails
+            jc = IX[(p + 1) % n] - o
+            for jj in range(m):
+                j = jc + 1 + jj
+                if j >= m:
+                    j -= m
                 d = Q[o + j]
                 if d == a or d == b or d == c:
                     continue
