@@ -460,6 +460,18 @@ def fixed_by_segment(M, t, keep):
     return False
 
 
+@njit(refcount=False, inline="always")
+def maybe_bad(M, K, t, B):
+    """False when badness(M, K, t, B) says for sure that t is not bad: the criteria's
+    tests with badness's own arithmetic (tri_quality, the aspect ratio as lmax /
+    area2, the area against AMAX), before any exemption (which only turns bad into
+    not bad).  Inlined where most triangles tested are good (the queue steps, the
+    closing scan, the cleanup's check), so that badness, a large function called with
+    every array of the mesh, runs only for the few that may be bad."""
+    s2, lmax, area2, corner = tri_quality(M, t)
+    return s2 < B.s2b or lmax / area2 > B.aspb or 0.5 * area2 > K.AMAX[t]
+
+
 @njit(refcount=False)
 def badness(M, K, t, B):
     """(bad, key, exempt cause: an EXEMPT_* code) of triangle t of mesh M (marks K, the

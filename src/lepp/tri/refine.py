@@ -27,7 +27,7 @@ from .topology import split_edge, split_triangle
 from .delaunay import legalize_around, legalize_star, lawson
 from .lepp import choose_point
 from .placement import size_key
-from .criteria import tri_quality, wedge_angle, badness, EXEMPT_NONE
+from .criteria import tri_quality, wedge_angle, badness, maybe_bad, EXEMPT_NONE
 
 # CT slots
 N_TRI = 0          # triangle slots in use
@@ -335,7 +335,8 @@ def _after_insert(M, K, Q, T, CT, ordered, B, p, starbuf, e_deg, tracing):
     CT[BENT] = 0
     for i in range(ns):
         t = starbuf[i]
-        enqueue(M, K, Q, CT, ordered, t, B)
+        if maybe_bad(M, K, t, B):       # enqueue queues bad triangles only
+            enqueue(M, K, Q, CT, ordered, t, B)
         if tracing:
             ang, nb = angle_bin(M, t, e_deg)
             b = BIN[t]
@@ -485,7 +486,7 @@ def scan_bad(M, K, n_tri, B, out, exempt_out, cause_out):
     n = 0
     m = 0
     for t in range(n_tri):
-        if ALIVE[t] == 0:
+        if ALIVE[t] == 0 or not maybe_bad(M, K, t, B):   # else neither bad nor exempt
             continue
         bad, key, ex = badness(M, K, t, B)
         if bad:
@@ -578,7 +579,7 @@ def fill_queue(M, K, Q, CT, ordered, n_tri, B):
     CT[A_HEAD] = 0
     CT[A_SIZE] = 0
     for t in range(n_tri):
-        if M.ALIVE[t] != 0:
+        if M.ALIVE[t] != 0 and maybe_bad(M, K, t, B):   # enqueue queues bad ones only
             enqueue(M, K, Q, CT, ordered, t, B)
 
 

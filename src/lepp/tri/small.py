@@ -775,7 +775,10 @@ def _scan_all(M, Km, n_tri, B, out, exo, cause, alive_ids):
         d = V[3 * t + 2]
         if not orient2d(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[d, 0], P[d, 1]) > 0.0:
             inverted += 1
-        bad, key, ex = K.badness(M, Km, t, B)
+        bad = False
+        ex = K.EXEMPT_NONE
+        if K.maybe_bad(M, Km, t, B):          # else neither bad nor exempt
+            bad, key, ex = K.badness(M, Km, t, B)
         if bad:
             out[n] = t
             n += 1

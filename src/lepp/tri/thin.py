@@ -64,7 +64,7 @@ from .._jit import njit
 from .._codes import NONE
 from ..predicates import orient2d, incircle
 from .mesh import nxt, prv, turn_ccw, turn_cw
-from .criteria import badness, EXEMPT_NONE, EXEMPT_INPUT_ANGLE
+from .criteria import badness, maybe_bad, EXEMPT_NONE, EXEMPT_INPUT_ANGLE
 
 MAX_DEG = 16       # vertices of higher degree are not tried (work bound)
 MAX_PASSES = 4     # passes over the Steiner vertices
@@ -442,6 +442,8 @@ def _good(M, K, S, s, n_new, B):
     bound whatever the exemption; an apex_shell exemption, which another mesh might fix,
     is refused)."""
     for r in range(n_new):
+        if not maybe_bad(M, K, S.QS[s + r], B):     # neither bad nor exempt
+            continue
         bad, key, ex = badness(M, K, S.QS[s + r], B)
         if bad or (ex != EXEMPT_NONE and ex != EXEMPT_INPUT_ANGLE):
             return False
