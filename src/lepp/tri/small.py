@@ -66,6 +66,7 @@ _MIN_EXTENT = 1e-60   # mesh2d.MIN_EXTENT
 _PER_TARGET = 200     # refine2d.PER_TARGET
 _CHUNK = 20000        # refine2d: the pause interval of a run without progress reports
 _KEEP_REFILLS = 100   # refine2d.KEEP_REFILLS
+_RUN = 8              # _argsort2: runs sorted by insertion before merging
 
 
 # --------------------------------------------------------------------------- helpers
@@ -100,7 +101,22 @@ def _argsort2(k1, k2):
     n = k1.shape[0]
     idx = np.arange(n)
     tmp = np.empty(n, np.int64)
-    width = 1
+    # runs of _RUN sorted by a stable insertion sort, then merged: a stable sort's
+    # result is unique, so this is the order the merge from width 1 gave, in fewer steps
+    for lo in range(0, n, _RUN):
+        hi = min(lo + _RUN, n)
+        for i in range(lo + 1, hi):
+            a = idx[i]
+            j = i - 1
+            while j >= lo:
+                b = idx[j]
+                if k1[a] < k1[b] or (k1[a] == k1[b] and k2[a] < k2[b]):
+                    idx[j + 1] = b
+                    j -= 1
+                else:
+                    break
+            idx[j + 1] = a
+    width = _RUN
     while width < n:
         for lo in range(0, n, 2 * width):
             mid = min(lo + width, n)
