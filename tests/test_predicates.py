@@ -428,6 +428,47 @@ def test_incircle_near_cocircular(exp10, offset):
         assert counts[0] and counts[2]
 
 
+@pytest.mark.parametrize("exp10", [-50, -9, 0, 9, 50])
+def test_incircle_double_double_stage(exp10):
+    """_incircle_dd (between stages A and B) decides only with the exact sign, and it
+    decides the Delaunay tests of a regular polygon's vertices (rounded cos/sin:
+    nearly cocircular, where stage A never decides), also offset far from the
+    origin; exactly cocircular integer points and points nudged by an ulp off a
+    circle are left to the exact stages or decided correctly."""
+    rng = np.random.default_rng(3000 + exp10)
+    scale = 10.0 ** exp10
+    decided = {"polygon": 0, "other": 0}
+    for i in range(600):
+        kind = i % 4
+        if kind < 2:
+            n = int(rng.integers(5, 300))
+            th = 2.0 * np.pi * rng.choice(n, 4, replace=False) / n
+            off = (rng.uniform(-1.0, 1.0, 2) * 1e6 * scale) if kind else np.zeros(2)
+            pts = [[float(np.cos(t) * scale + off[0]), float(np.sin(t) * scale + off[1])]
+                   for t in th]
+        elif kind == 2:
+            pts = _near_cocircular(rng, scale, 0.0)
+        else:
+            ring = [(3, 4), (-3, 4), (5, 0), (0, -5), (4, -3), (-4, 3), (0, 5), (-5, 0)]
+            pts = [[ring[k][0] * scale, ring[k][1] * scale]
+                   for k in rng.choice(len(ring), 4, replace=False)]
+        args = flat(pts)
+        ax, ay, bx, by, cx, cy, dx, dy = args
+        adx, ady, bdx, bdy, cdx, cdy = ax - dx, ay - dy, bx - dx, by - dy, cx - dx, cy - dy
+        perm = ((abs(bdx * cdy) + abs(cdx * bdy)) * (adx * adx + ady * ady)
+                + (abs(cdx * ady) + abs(adx * cdy)) * (bdx * bdx + bdy * bdy)
+                + (abs(adx * bdy) + abs(bdx * ady)) * (cdx * cdx + cdy * cdy))
+        ok, v = _adaptive._incircle_dd(*args, perm)
+        want = sgn(ref_incircle(*args))
+        assert sgn(incircle(*args)) == want
+        if ok:
+            assert sgn(v) == want, args
+            decided["polygon" if kind < 2 else "other"] += 1
+        elif kind == 0 and want != 0:
+            pytest.fail(f"a regular polygon's test left undecided: {args}")
+    assert decided["polygon"] >= 250
+
+
 def test_incircle_orientation_convention():
     # d inside the circle through counter-clockwise a, b, c
     assert incircle(0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.2, 0.2) > 0.0

@@ -42,6 +42,7 @@ from ._expansion import (
     ICCERRBOUND_A, ICCERRBOUND_B, ICCERRBOUND_C,
     ISPERRBOUND_A, ISPERRBOUND_B, ISPERRBOUND_C,
     O3DERRBOUND_A, O3DERRBOUND_B, O3DERRBOUND_C,
+    EPSILON,
     RESULTERRBOUND,
     cross_product_into,
     estimate,
@@ -50,6 +51,7 @@ from ._expansion import (
     sign_safe_value,
     two_diff_tail,
     two_product,
+    two_sum,
     two_two_diff_into,
 )
 from ._exact import (
@@ -278,6 +280,116 @@ def _incircle_adapt(ax, ay, bx, by, cx, cy, dx, dy, permanent):
     return incircle_exact(ax, ay, bx, by, cx, cy, dx, dy)
 
 
+# The double-double stage of incircle (_incircle_dd): its error bound, a multiple of
+# EPSILON^2 * permanent; the analysis in _incircle_dd's docstring gives 61, this is
+# 1024 (2^-96), so that a slip in that count cannot make the bound too small.  Only
+# permanents well inside the normal range use it (no underflow of any product).
+DD_ERRBOUND = 1024.0 * EPSILON * EPSILON
+DD_PERM_MIN = 2.0 ** -900
+DD_PERM_MAX = 2.0 ** 900
+
+
+@njit(refcount=False, inline="always")
+def _dd_cross(ax, ay, bx, by):
+    """``ax * by - bx * ay`` as a double-double (hi, lo), |lo| <= EPSILON |hi|, within
+    4 EPSILON^2 (|ax by| + |bx ay|) of the exact value."""
+    p1, p0 = two_product(ax, by)
+    q1, q0 = two_product(bx, ay)
+    s, e = two_sum(p1, -q1)
+    return two_sum(s, e + (p0 - q0))
+
+
+@njit(refcount=False, inline="always")
+def _dd_lift(x, y):
+    """``x * x + y * y`` as a double-double, within 4 EPSILON^2 of it (relative)."""
+    u1, u0 = two_product(x, x)
+    v1, v0 = two_product(y, y)
+    s, e = two_sum(u1, v1)
+    return two_sum(s, e + (u0 + v0))
+
+
+@njit(refcount=False, inline="always")
+def _dd_mul(ah, al, bh, bl):
+    """(ah + al)(bh + bl) as a double-double, for normalised operands (|al| <= EPSILON
+    |ah|, |bl| <= EPSILON |bh|): within 8 EPSILON^2 |ah bh| of the exact product."""
+    p1, p0 = two_product(ah, bh)
+    return two_sum(p1, p0 + (ah * bl + al * bh))
+
+
+@njit(refcount=False)
+def _incircle_dd(ax, ay, bx, by, cx, cy, dx, dy, permanent):
+    """Between stages A and B of :func:`incircle`: (decided, value), the value with
+    the exact sign of the determinant when decided.  Nearly cocircular input (a regular
+    polygon: every Delaunay test of its vertices) comes here; the expansions of stage B
+    cost some 0.4-0.8 us a test, this stage about a tenth of that.
+
+    D_B, the determinant of the rounded differences (the value stage B computes as an
+    exact expansion), is evaluated in double-double arithmetic: each 2x2 minor m and
+    each lift L exactly rounded to a double-double (_dd_cross, _dd_lift: within 4 eps^2
+    of the magnitudes |x y| + |x' y'| resp. L), each product L m (_dd_mul: within 8
+    eps^2 |L m|, so with the operands' errors within 16.01 eps^2 L M, M the magnitude of
+    m), then the three high parts summed exactly (two_sum) and the six low parts and
+    the two sum errors added in floating point (4 roundings, each within eps of a sum
+    of magnitudes at most 3 eps P): within 12.01 eps^2 P, P = sum of the L M, the exact
+    permanent of the rounded differences; the final rounding hi + lo adds eps |value|.
+    So |value - D_B| <= 61 eps^2 P + 2 eps |value| (P is at most the stage-A
+    permanent times 1 + 7 eps); err below uses DD_ERRBOUND = 1024 eps^2 instead of 61.
+
+    Then the stage tests of _incircle_adapt, each widened by err: stage B's exit when
+    |value| >= ICCERRBOUND_B permanent + err (then D_B, hence the determinant, has the
+    sign of value); with exact differences (all tails zero: D_B is the determinant) when
+    |value| > err; stage C (the same first-order correction for the tails) when
+    |det| >= ICCERRBOUND_C permanent + 2 RESULTERRBOUND |det| + 2 err (the second
+    RESULTERRBOUND |det| for the rounding of the correction's sum).  Undecided:
+    _incircle_adapt runs as before.  Exact when no product underflows or overflows
+    (stage A's own assumption; checked: the permanent within 2^-900 .. 2^900)."""
+    if not (permanent > DD_PERM_MIN and permanent < DD_PERM_MAX):
+        return False, 0.0
+    adx = ax - dx
+    bdx = bx - dx
+    cdx = cx - dx
+    ady = ay - dy
+    bdy = by - dy
+    cdy = cy - dy
+    bch, bcl = _dd_cross(bdx, bdy, cdx, cdy)
+    cah, cal = _dd_cross(cdx, cdy, adx, ady)
+    abh, abl = _dd_cross(adx, ady, bdx, bdy)
+    lah, lal = _dd_lift(adx, ady)
+    lbh, lbl = _dd_lift(bdx, bdy)
+    lch, lcl = _dd_lift(cdx, cdy)
+    t1h, t1l = _dd_mul(lah, lal, bch, bcl)
+    t2h, t2l = _dd_mul(lbh, lbl, cah, cal)
+    t3h, t3l = _dd_mul(lch, lcl, abh, abl)
+    h, e1 = two_sum(t1h, t2h)
+    h, e2 = two_sum(h, t3h)
+    det = h + ((((t1l + t2l) + t3l) + e1) + e2)
+    err = DD_ERRBOUND * permanent + 2.0 * EPSILON * abs(det)
+    if not (err < DD_PERM_MAX):          # inf or NaN on the way (no decision)
+        return False, 0.0
+    if abs(det) >= ICCERRBOUND_B * permanent + err:
+        return True, det
+    adxtail = two_diff_tail(ax, dx, adx)
+    adytail = two_diff_tail(ay, dy, ady)
+    bdxtail = two_diff_tail(bx, dx, bdx)
+    bdytail = two_diff_tail(by, dy, bdy)
+    cdxtail = two_diff_tail(cx, dx, cdx)
+    cdytail = two_diff_tail(cy, dy, cdy)
+    if (adxtail == 0.0 and bdxtail == 0.0 and cdxtail == 0.0
+            and adytail == 0.0 and bdytail == 0.0 and cdytail == 0.0):
+        return abs(det) > err, det
+    det += (((adx * adx + ady * ady)
+             * ((bdx * cdytail + cdy * bdxtail) - (bdy * cdxtail + cdx * bdytail))
+             + 2.0 * (adx * adxtail + ady * adytail) * (bdx * cdy - bdy * cdx))
+            + ((bdx * bdx + bdy * bdy)
+               * ((cdx * adytail + ady * cdxtail) - (cdy * adxtail + adx * cdytail))
+               + 2.0 * (bdx * bdxtail + bdy * bdytail) * (cdx * ady - cdy * adx))
+            + ((cdx * cdx + cdy * cdy)
+               * ((adx * bdytail + bdy * adxtail) - (ady * bdxtail + bdx * adytail))
+               + 2.0 * (cdx * cdxtail + cdy * cdytail) * (adx * bdy - ady * bdx)))
+    errbound = ICCERRBOUND_C * permanent + 2.0 * RESULTERRBOUND * abs(det) + 2.0 * err
+    return abs(det) >= errbound, det
+
+
 @njit(refcount=False)
 def incircle(ax, ay, bx, by, cx, cy, dx, dy):
     """Exact in-circle test.
@@ -325,6 +437,9 @@ def incircle(ax, ay, bx, by, cx, cy, dx, dy):
                  + (abs(cdxady) + abs(adxcdy)) * blift
                  + (abs(adxbdy) + abs(bdxady)) * clift)
     if not (abs(det) <= ICCERRBOUND_A * permanent):
+        return det
+    decided, det = _incircle_dd(ax, ay, bx, by, cx, cy, dx, dy, permanent)
+    if decided:
         return det
     return _incircle_adapt(ax, ay, bx, by, cx, cy, dx, dy, permanent)
 
