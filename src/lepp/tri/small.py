@@ -25,7 +25,8 @@ compiled again into the refinement's entry)
       carving (outer_triangles, flood, hole seeds, finish_carving)
       [refinement: start_refinement's arrays, the area bound, find_apexes, presizing,
        fill_queue, refine_kernel (growing its buffers in place on FULL), the final
-       Lawson pass, scan_bad, quality_summary]
+       Lawson pass, then count_inverted, scan_bad and quality_summary in one loop
+       (_scan_all)]
       compact, points back in input units, vertices outside the domain
 
 Only the clean case is covered: anything the general drivers would report or repair
