@@ -25,8 +25,7 @@ compiled again into the refinement's entry)
       carving (outer_triangles, flood, hole seeds, finish_carving)
       [refinement: start_refinement's arrays, the area bound, find_apexes, presizing,
        fill_queue, refine_kernel (growing its buffers in place on FULL), the final
-       Lawson pass, then count_inverted, scan_bad and quality_summary in one loop
-       (_scan_all)]
+       Lawson pass, scan_bad, quality_summary]
       compact, points back in input units, vertices outside the domain
 
 Only the clean case is covered: anything the general drivers would report or repair
@@ -731,16 +730,27 @@ def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, ke
         else:
             code, nls, flips = lawson(M, lst, nls, LAWSON_STAR)
         total += flips
-    if code != OK:
+    if code != OK or count_inverted(M, n_tri):
         return nothing
     out = np.empty(n_tri, np.int32)
     exo = np.empty(n_tri, np.int32)
     cause = np.empty(n_tri, np.int8)
+    nbad, nex = K.scan_bad(M, Km, n_tri, B, out, exo, cause)
+    amin = K.quality_summary(M, n_tri, e_deg)[0]
+    amin_ok = amin
     alive_ids = np.empty(n_tri, np.int64)
-    inverted, nbad, nex, amin, amin_ok = _scan_all(M, Km, n_tri, B, out, exo, cause,
-                                                   alive_ids)
-    if inverted:
-        return nothing
+    c = -1
+    for t in range(n_tri):
+        if ALIVE[t] != 0:
+            c += 1
+        alive_ids[t] = c
+    if nex:
+        keep_alive = np.empty(n_tri, np.uint8)
+        for t in range(n_tri):
+            keep_alive[t] = ALIVE[t]
+        for j in range(nex):
+            keep_alive[exo[j]] = 0
+        amin_ok = K.quality_summary(Mesh(P, V, TW, C, VE, keep_alive), n_tri, e_deg)[0]
     nb_out = min(nbad, 1000)
     bad = np.empty(nb_out, np.int64)
     for j in range(nb_out):
@@ -763,54 +773,6 @@ def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, ke
         return nothing
     return (OK, pts, tri, nbr, segs, segm, unused, stats, amin, amin_ok, bad, ex_ids,
             ex_cause)
-
-
-@njit(refcount=False)
-def _scan_all(M, Km, n_tri, B, out, exo, cause, alive_ids):
-    """The closing passes of refine2d in one loop over the triangles: count_inverted,
-    scan_bad, quality_summary's smallest angle over all alive triangles and over the
-    non-exempt ones, and the output id of each slot (alive_ids).  The same tests and
-    the same arithmetic as those kernels, so the same results.  Returns (inverted,
-    bad, exempt, smallest angle, smallest non-exempt angle), angles in degrees."""
-    P = M.P
-    V = M.V
-    ALIVE = M.ALIVE
-    inverted = 0
-    n = 0
-    m = 0
-    smin = 1.0
-    smin_ok = 1.0
-    c = -1
-    for t in range(n_tri):
-        if ALIVE[t] != 0:
-            c += 1
-        alive_ids[t] = c
-        if ALIVE[t] == 0:
-            continue
-        a = V[3 * t]
-        b = V[3 * t + 1]
-        d = V[3 * t + 2]
-        if not orient2d(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[d, 0], P[d, 1]) > 0.0:
-            inverted += 1
-        bad = False
-        ex = K.EXEMPT_NONE
-        if K.maybe_bad(M, Km, t, B):          # else neither bad nor exempt
-            bad, key, ex = K.badness(M, Km, t, B)
-        if bad:
-            out[n] = t
-            n += 1
-        s2 = K.tri_quality(M, t)[0]
-        if s2 < smin:
-            smin = s2
-        if ex != K.EXEMPT_NONE:
-            exo[m] = t
-            cause[m] = ex
-            m += 1
-        elif s2 < smin_ok:
-            smin_ok = s2
-    amin = math.degrees(math.asin(math.sqrt(min(1.0, max(0.0, smin)))))
-    amin_ok = math.degrees(math.asin(math.sqrt(min(1.0, max(0.0, smin_ok)))))
-    return inverted, n, m, amin, amin_ok
 
 
 @njit
