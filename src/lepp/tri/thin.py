@@ -64,7 +64,7 @@ from .._jit import njit
 from .._codes import NONE
 from ..predicates import orient2d, incircle
 from .mesh import nxt, prv, turn_ccw, turn_cw
-from .criteria import badness, EXEMPT_NONE, EXEMPT_INPUT_ANGLE
+from .criteria import badness, maybe_bad, EXEMPT_NONE, EXEMPT_INPUT_ANGLE
 
 MAX_DEG = 16       # vertices of higher degree are not tried (work bound)
 MAX_PASSES = 4     # passes over the Steiner vertices
@@ -241,7 +241,14 @@ def _clip(P, S, o, m, r0, APEX, B, amax):
             if not (orient2d(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1]) > 0.0):
                 continue
             ok = True
-            for j in range(m):
+            # every vertex of the polygon (clipped ones too), starting after c: the
+            # vertices next to the ear are the likeliest inside its circle, and the
+            # test has no side effect, so the order changes only how soon it fails
+            jc = IX[(p + 1) % n] - o
+            for jj in range(m):
+                j = jc + 1 + jj
+                if j >= m:
+                    j -= m
                 d = Q[o + j]
                 if d == a or d == b or d == c:
                     continue
@@ -435,6 +442,8 @@ def _good(M, K, S, s, n_new, B):
     bound whatever the exemption; an apex_shell exemption, which another mesh might fix,
     is refused)."""
     for r in range(n_new):
+        if not maybe_bad(M, K, S.QS[s + r], B):     # neither bad nor exempt
+            continue
         bad, key, ex = badness(M, K, S.QS[s + r], B)
         if bad or (ex != EXEMPT_NONE and ex != EXEMPT_INPUT_ANGLE):
             return False
