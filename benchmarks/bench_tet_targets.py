@@ -52,4 +52,4 @@ for name in names:
     else:
         md = q = float("nan")
     print(f"{name:16s} tets {len(m.tets):7d} verts {len(m.points):6d} min_dih {md:6.2f} q_min {q:.4f} "
-          f"complete {m.complete} check {chk} {dt:.2f}s reason {getattr(m, 'reason', '')!s:.60}", flush=True)
+          f"complete {m.complete} check {chk} {dt:.2f}s reason {m.report.get('reason', '')!s:.80}", flush=True)
