@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from ._codes import FULL, NEED_WORK, PAUSE, BUDGET, ENCROACHED
+from ._codes import OK, FULL, NEED_WORK, PAUSE, BUDGET, ENCROACHED
 from .errors import InputError
 from .predicates import orient3d
 from .tetmesh import TetMesh
@@ -500,7 +500,8 @@ class _Improver:
                       facet_points=int(st[1]), segment_points=int(st[2]),
                       encroachments=int(st[4]), targets=self.targets,
                       budget_hit=self.budget_hit, unforced_insertions=int(st[3]),
-                      failed_insertions=int(st[5]), redirections_exhausted=int(st[6]))
+                      failed_insertions=int(st[5]), redirections_exhausted=int(st[6]),
+                      volume_fallbacks=int(st[7]))
 
     # ------------------------------------------------------------------ criteria
     def _bad(self, slots):
@@ -639,6 +640,34 @@ class _Improver:
         return out
 
     # ------------------------------------------------------------------ the loop
+    def _split_inside(self, s, verts, max_v):
+        """A given-up target over its volume bound: split once at a point inside it by
+        K.insert_inside (which never removes a subface; refused when a new tetrahedron
+        would have a dihedral angle below min_dihedral); True if it was."""
+        eng = self.eng
+        c = self.crit
+        bound = c["max_vol"] if self.vbounds is None else float(self.vbounds[eng.B.IN[s]])
+        if not bound > 0 or eng.nv >= max_v or K.tet_measures(eng.S.P, *verts)[4] <= bound:
+            return False
+        while True:
+            if eng.nv >= len(eng.S.P):
+                eng.grow_vertices()
+            eng.S.ID[eng.nv] = eng.nv - 1
+            code = K.insert_inside(eng.S, eng.W, eng.CT, eng.B, eng.nv, s, 32, c["min_dih"])
+            if code == FULL:
+                eng._grow_tets(int(eng.CT[CT_NEED]))
+            elif code == NEED_WORK:
+                eng._grow_work()
+            else:
+                break
+        if code != OK:
+            return False
+        self.push(eng.B.NEWT[:int(eng.CT[CT_NEED])].copy())
+        eng.nv += 1
+        self.inserted += 1
+        self.stats[7] += 1
+        return True
+
     def run(self):
         eng = self.eng
         ns = int(eng.CT[CT_SLOTS])
@@ -651,59 +680,75 @@ class _Improver:
         every = 1
         last = 0
         V = np.zeros(4, np.int32)
-        while self.heap.HN[0] > 0:
-            if eng.nv >= max_v:
-                self.budget_hit = True
-                break
-            s = int(Q.pop_alive(self.heap, eng.S.T, eng.S.ALIVE, V))
-            if s < 0:
-                break
-            verts = tuple(V.tolist())
-            if self.given_up and verts in self.given_up:
-                continue
-            self.targets += 1
-            if self.bar is not None and not self.targets & 255:
-                self.bar.show("improve", eng.nv - FIRST, queued=int(self.heap.HN[0]))
-            left = self.max_per_target
-            while True:
-                if self.stamp > 2 ** 31 - 2 ** 20:
-                    eng.B.VIS[:] = 0
-                    self.stamp = 0
-                OUTT[0] = 0
-                code, nv, used, stamp = K.improve_target(
-                    eng.S, eng.W, eng.CT, eng.B, s, verts[0], verts[1], verts[2], verts[3],
-                    eng.nv, max_v, left, self.stamp, mid, OUTT, STATS)
-                self.inserted += nv - eng.nv
-                eng.nv = nv
-                self.stamp = stamp
-                left -= used
-                n = int(OUTT[0])
-                if n:
-                    self.push(OUTT[1:1 + n])
-                if self.tracing and self.inserted - last >= every:
-                    last = self.inserted
-                    self.record("improve")
-                    every = max(1, int(eng.CT[CT_SLOTS]) // 4000)
-                if code == FULL:
-                    if eng.nv >= len(eng.S.P):
-                        eng.grow_vertices()
-                    else:
-                        eng._grow_tets(int(eng.CT[CT_NEED]))
-                    continue
-                if code == NEED_WORK:
-                    eng._grow_work()
-                    continue
-                if code == PAUSE and left > 0:
-                    continue
-                if code == BUDGET:
+        later = []      # given-up targets: split at their centroid if over the volume bound
+        while True:
+            while self.heap.HN[0] > 0:
+                if eng.nv >= max_v:
                     self.budget_hit = True
+                    break
+                s = int(Q.pop_alive(self.heap, eng.S.T, eng.S.ALIVE, V))
+                if s < 0:
+                    break
+                verts = tuple(V.tolist())
+                if self.given_up and verts in self.given_up:
+                    continue
+                self.targets += 1
+                if self.bar is not None and not self.targets & 255:
+                    self.bar.show("improve", eng.nv - FIRST, queued=int(self.heap.HN[0]))
+                left = self.max_per_target
+                while True:
+                    if self.stamp > 2 ** 31 - 2 ** 20:
+                        eng.B.VIS[:] = 0
+                        self.stamp = 0
+                    OUTT[0] = 0
+                    code, nv, used, stamp = K.improve_target(
+                        eng.S, eng.W, eng.CT, eng.B, s, verts[0], verts[1], verts[2], verts[3],
+                        eng.nv, max_v, left, self.stamp, mid, OUTT, STATS)
+                    self.inserted += nv - eng.nv
+                    eng.nv = nv
+                    self.stamp = stamp
+                    left -= used
+                    n = int(OUTT[0])
+                    if n:
+                        self.push(OUTT[1:1 + n])
+                    if self.tracing and self.inserted - last >= every:
+                        last = self.inserted
+                        self.record("improve")
+                        every = max(1, int(eng.CT[CT_SLOTS]) // 4000)
+                    if code == FULL:
+                        if eng.nv >= len(eng.S.P):
+                            eng.grow_vertices()
+                        else:
+                            eng._grow_tets(int(eng.CT[CT_NEED]))
+                        continue
+                    if code == NEED_WORK:
+                        eng._grow_work()
+                        continue
+                    if code == PAUSE and left > 0:
+                        continue
+                    if code == BUDGET:
+                        self.budget_hit = True
+                    break
+                if self.alive(s, verts):
+                    if code != BUDGET and code != ENCROACHED:
+                        later.append((s, verts))
+                    self.given_up.add(verts)
+                    if code == ENCROACHED:      # surface="keep" forbids what it needs
+                        self.forbidden.add(verts)
+                    else:
+                        self.exempt += 1
+            # the queue is empty (or the budget hit): the given-up targets over their
+            # volume bound are split once each at a point inside, and the loop goes on
+            split = 0
+            for s, verts in later:
+                if not self.budget_hit and self.alive(s, verts) and \
+                        self._split_inside(s, verts, max_v):
+                    self.given_up.discard(verts)
+                    self.exempt -= 1
+                    split += 1
+            later = []
+            if not split:
                 break
-            if self.alive(s, verts):
-                self.given_up.add(verts)
-                if code == ENCROACHED:      # surface="keep" forbids what it needs
-                    self.forbidden.add(verts)
-                else:
-                    self.exempt += 1
         self.record("improve")
 
 

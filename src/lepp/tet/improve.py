@@ -1169,6 +1169,21 @@ def insert_vertex(S, W, CT, B, p, t_start, kind, ea, eb, fac, fface, check_encro
                 B.RX[nrx + 8] = max(z, x)
                 nrx += 9
     _unmark_cav(MK, CAV, ncav)
+    return _commit(S, W, CT, B, p, ncav, nbf, nrx)
+
+
+@njit(refcount=False)
+def _commit(S, W, CT, B, p, ncav, nbf, nrx):
+    """Replace the checked cavity W.CAV[:ncav] (boundary faces W.BV / BK / BO[:nbf]) by
+    the tetrahedra joining p to its boundary, carrying IN and the face marks over; the
+    removed subfaces' edges are B.RX[:nrx] (triples facet, u, v).  Returns OK or FULL."""
+    T = S.T
+    NB = S.NB
+    CAV = W.CAV
+    BO = W.BO
+    BK = W.BK
+    FM = B.FM
+    IN = B.IN
     t_cap = S.ALIVE.shape[0]
     extra = nbf - ncav - CT[CT_FREE]
     if extra > 0 and CT[CT_SLOTS] + extra > t_cap:
@@ -1230,6 +1245,250 @@ def insert_vertex(S, W, CT, B, p, t_start, kind, ea, eb, fac, fface, check_encro
                     break
     CT[CT_NEED] = nbf
     return OK
+
+
+# --------------------------------------------------------------------------- volume fallback
+@njit(refcount=False, inline="always")
+def _vol_with(P, T, b, k, p):
+    """vol6 of tetrahedron (T[b:b+4]) with its slot k replaced by p (exact sign)."""
+    v0 = p if k == 0 else T[b]
+    v1 = p if k == 1 else T[b + 1]
+    v2 = p if k == 2 else T[b + 2]
+    v3 = p if k == 3 else T[b + 3]
+    return vol6(P, v0, v1, v2, v3)
+
+
+@njit(refcount=False)
+def _cavity_faces(T, NB, MK, CAV, ncav, BV, BK, BO, p):
+    """The boundary faces of the marked cavity CAV[:ncav] into BV / BK / BO (as
+    dig_forced); returns their number, or -1 if BK is too short."""
+    nbf = 0
+    for i in range(ncav):
+        c = CAV[i]
+        bc = 4 * c
+        for k in range(4):
+            f = NB[bc + k]
+            if MK[f >> 2] == 1:
+                continue
+            if nbf == BK.shape[0]:
+                return -1
+            q = 4 * nbf
+            for j in range(4):
+                BV[q + j] = T[bc + j]
+            BV[q + k] = p
+            BK[nbf] = k
+            BO[nbf] = f
+            nbf += 1
+    return nbf
+
+
+@njit(refcount=False)
+def _grow_inside(S, W, B, p, t, lim):
+    """The cavity of insert_inside for p strictly inside t: into W.CAV[:ncav], its
+    boundary faces into W.BV / BK / BO[:nbf] (nbf -1: BK too short).  Marks cleared on
+    return.  Returns (ncav, nbf)."""
+    P = S.P
+    T = S.T
+    NB = S.NB
+    MK = W.MK
+    CAV = W.CAV
+    FM = B.FM
+    IN = B.IN
+    MK[t] = 1
+    CAV[0] = t
+    ncav = 1
+    i = 0
+    while i < ncav and ncav < lim:
+        c = CAV[i]
+        i += 1
+        bc = 4 * c
+        for k in range(4):
+            if ncav == lim:
+                break
+            f = bc + k
+            if FM[f] != 0:
+                continue
+            u = NB[f] >> 2
+            if MK[u] != 0 or IN[u] == 0 or inf_slot(T, u) >= 0:
+                continue
+            if not conflict(P, S.ID, T, NB, u, p):
+                continue
+            bu = 4 * u
+            ok = True
+            for j in range(4):
+                if MK[NB[bu + j] >> 2] == 1:
+                    if FM[bu + j] != 0:
+                        ok = False        # a subface between two cavity tetrahedra
+                        break
+                elif _vol_with(P, T, bu, j, p) <= 0.0:
+                    ok = False            # a new boundary face p does not see
+                    break
+            if ok:
+                MK[u] = 1
+                CAV[ncav] = u
+                ncav += 1
+    nbf = _cavity_faces(T, NB, MK, CAV, ncav, W.BV, W.BK, W.BO, p)
+    if nbf > 0:
+        # every vertex of the cavity on its boundary, else t alone
+        enclosed = False
+        for i in range(ncav):
+            bc = 4 * CAV[i]
+            for j in range(4):
+                v = T[bc + j]
+                seen = False
+                for r in range(4 * nbf):
+                    if W.BV[r] == v:
+                        seen = True
+                        break
+                if not seen:
+                    enclosed = True
+                    break
+            if enclosed:
+                break
+        if enclosed:
+            _unmark_cav(MK, CAV, ncav)
+            MK[t] = 1
+            ncav = 1
+            nbf = _cavity_faces(T, NB, MK, CAV, ncav, W.BV, W.BK, W.BO, p)
+    _unmark_cav(MK, CAV, ncav)
+    return ncav, nbf
+
+
+@njit(refcount=False)
+def insert_inside(S, W, CT, B, p, t, max_cav, min_dih):
+    """The fallback of a volume target whose insertions were given up (issue 14): insert
+    vertex p (S.ID[p] set) at a point strictly inside the inside tetrahedron t (of the
+    centroid, points from it towards the circumcentre and towards each vertex, points of
+    barycentric weights in {1, 2, 4}, each with the cavity below or t alone: of those whose new tetrahedra are all smaller than t, the
+    one whose new tetrahedra have the largest smallest dihedral angle).  The cavity is t and,
+    grown across faces that are no subface, tetrahedra of the domain in conflict with p
+    whose taking leaves every boundary face positive seen from p (exact orient3d) and no
+    subface between two cavity tetrahedra, at most max_cav of them; if it would enclose a
+    vertex, t alone.  It never removes a subface (no diametral tests), so t is always
+    split.  Returns OK (the new tetrahedra B.NEWT[:CT[CT_NEED]]), FULL / NEED_WORK (grow
+    and call again; nothing changed) or DEGENERATE (no candidate strictly inside t
+    whose new tetrahedra all have dihedral angles of at least min_dih; nothing
+    changed)."""
+    P = S.P
+    T = S.T
+    b = 4 * t
+    a0 = T[b]
+    gx = 0.25 * (P[T[b], 0] + P[T[b + 1], 0] + P[T[b + 2], 0] + P[T[b + 3], 0])
+    gy = 0.25 * (P[T[b], 1] + P[T[b + 1], 1] + P[T[b + 2], 1] + P[T[b + 3], 1])
+    gz = 0.25 * (P[T[b], 2] + P[T[b + 1], 2] + P[T[b + 2], 2] + P[T[b + 3], 2])
+    # the circumcentre
+    ux = P[T[b + 1], 0] - P[a0, 0]
+    uy = P[T[b + 1], 1] - P[a0, 1]
+    uz = P[T[b + 1], 2] - P[a0, 2]
+    vx = P[T[b + 2], 0] - P[a0, 0]
+    vy = P[T[b + 2], 1] - P[a0, 1]
+    vz = P[T[b + 2], 2] - P[a0, 2]
+    wx = P[T[b + 3], 0] - P[a0, 0]
+    wy = P[T[b + 3], 1] - P[a0, 1]
+    wz = P[T[b + 3], 2] - P[a0, 2]
+    lu = ux * ux + uy * uy + uz * uz
+    lv = vx * vx + vy * vy + vz * vz
+    lw = wx * wx + wy * wy + wz * wz
+    c1x = vy * wz - vz * wy
+    c1y = vz * wx - vx * wz
+    c1z = vx * wy - vy * wx
+    c2x = wy * uz - wz * uy
+    c2y = wz * ux - wx * uz
+    c2z = wx * uy - wy * ux
+    c3x = uy * vz - uz * vy
+    c3y = uz * vx - ux * vz
+    c3z = ux * vy - uy * vx
+    den = 2.0 * (ux * c1x + uy * c1y + uz * c1z)
+    has_cc = den > 0.0
+    if has_cc:
+        ccx = P[a0, 0] + (lu * c1x + lv * c2x + lw * c3x) / den
+        ccy = P[a0, 1] + (lu * c1y + lv * c2y + lw * c3y) / den
+        ccz = P[a0, 2] + (lu * c1z + lv * c2z + lw * c3z) / den
+    else:
+        ccx = gx
+        ccy = gy
+        ccz = gz
+    vt = tet_measures(P, T[b], T[b + 1], T[b + 2], T[b + 3])[4]
+    lim = min(max_cav, W.CAV.shape[0])
+    best = -1.0
+    bx = gx
+    by = gy
+    bz = gz
+    blim = 1
+    NC = 9 + 81
+    for cand2 in range(2 * NC):
+        cl = lim if cand2 < NC else 1
+        cand = cand2 if cand2 < NC else cand2 - NC
+        if cand < 5:
+            lam = 0.25 * cand
+            x = gx + lam * (ccx - gx)
+            y = gy + lam * (ccy - gy)
+            z = gz + lam * (ccz - gz)
+            if cand > 0 and not has_cc:
+                continue
+        elif cand < 9:
+            v = T[b + cand - 5]
+            x = gx + 0.25 * (P[v, 0] - gx)
+            y = gy + 0.25 * (P[v, 1] - gy)
+            z = gz + 0.25 * (P[v, 2] - gz)
+        else:
+            # barycentric weights in {1, 2, 4}
+            g = cand - 9
+            w0 = 1 << (g % 3)
+            w1 = 1 << ((g // 3) % 3)
+            w2 = 1 << ((g // 9) % 3)
+            w3 = 1 << (g // 27)
+            ws = float(w0 + w1 + w2 + w3)
+            x = (w0 * P[T[b], 0] + w1 * P[T[b + 1], 0] + w2 * P[T[b + 2], 0] +
+                 w3 * P[T[b + 3], 0]) / ws
+            y = (w0 * P[T[b], 1] + w1 * P[T[b + 1], 1] + w2 * P[T[b + 2], 1] +
+                 w3 * P[T[b + 3], 1]) / ws
+            z = (w0 * P[T[b], 2] + w1 * P[T[b + 1], 2] + w2 * P[T[b + 2], 2] +
+                 w3 * P[T[b + 3], 2]) / ws
+        P[p, 0] = x
+        P[p, 1] = y
+        P[p, 2] = z
+        inside = True
+        for k in range(4):
+            if _vol_with(P, T, b, k, p) <= 0.0:
+                inside = False
+                break
+        if not inside:
+            continue
+        ncav, nbf = _grow_inside(S, W, B, p, t, cl)
+        if nbf < 0:
+            CT[CT_NEED] = 2 * W.BK.shape[0]
+            return NEED_WORK
+        # every new tetrahedron smaller than t (so that the fallbacks end), the one
+        # with the largest smallest dihedral angle
+        score = 180.0
+        for i in range(nbf):
+            q = 4 * i
+            r = tet_measures(P, W.BV[q], W.BV[q + 1], W.BV[q + 2], W.BV[q + 3])
+            if not r[4] < vt:
+                score = -1.0
+                break
+            score = min(score, r[1])
+        if score > best:
+            best = score
+            bx = x
+            by = y
+            bz = z
+            blim = cl
+    if best < 0.0 or best < min_dih:
+        return DEGENERATE
+    P[p, 0] = bx
+    P[p, 1] = by
+    P[p, 2] = bz
+    ncav, nbf = _grow_inside(S, W, B, p, t, blim)
+    if nbf < 0 or nbf > B.NEWT.shape[0]:
+        CT[CT_NEED] = 2 * W.BK.shape[0]
+        return NEED_WORK
+    if 3 * nbf > W.HK.shape[0]:
+        CT[CT_NEED_HASH] = 3 * nbf
+        return NEED_WORK
+    CT[CT_STAMP] += 1
+    return _commit(S, W, CT, B, p, ncav, nbf, 0)
 
 
 # --------------------------------------------------------------------------- quality
