@@ -8,6 +8,10 @@ Figures measured at bench_tet_targets' settings (min_dihedral 15, max_volume = v
 3000): before, rotated_lblock 3.96 degrees (96 exhausted redirection chains, 316 targets
 given up), rotated_tunnel 1.82; after, 10.73 (45, 187) and 5.51.  Neither is complete
 yet: the remaining give-ups are edge-midpoint and segment points (see the report).
+
+A given-up target over max_volume is then split once at a point inside it
+(improve.insert_inside): rotated_lblock ends complete (19 tetrahedra over the bound
+before).
 """
 import numpy as np
 import pytest
@@ -49,3 +53,15 @@ def test_axis_parallel_still_complete(shape):
     m, md = _run(shape)
     assert m.complete
     assert md >= 18.0
+
+
+def test_rotated_lblock_volume_fallback_complete():
+    # the targets over max_volume whose insertions are given up (19 tetrahedra left
+    # over the bound before, incomplete) are split once each at a point inside them
+    # (improve.insert_inside, no subface removed): measured complete, 18.00 degrees,
+    # 18 fallbacks
+    m, md = _run(Z.rotated_lblock)
+    imp = m.report["improvement"]
+    assert imp["volume_fallbacks"] > 0
+    assert m.complete
+    assert md >= 17.5
