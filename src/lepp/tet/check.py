@@ -518,56 +518,145 @@ def _window(by, srt, lo, hi):
     return by[x][a:b]
 
 
-def _plain_edges(P, V, E, pairs, mg, tol):
-    """The input edges (as (min, max) input index pairs) that are mesh edges (rows of
-    the sorted unique array E) and have no used mesh vertex within tol of their inside,
-    found with a uniform grid of the vertices (cell: the longest edge's extent)."""
-    if len(pairs) == 0:
-        return set()
-    n = len(P)
-    m = np.vectorize(lambda x: mg.get(int(x), int(x)), otypes=[np.int64])(pairs) \
-        if mg else pairs
-    m = np.sort(m, axis=1)
-    ekey = E[:, 0] * n + E[:, 1]
-    k = m[:, 0] * n + m[:, 1]
-    i = np.minimum(np.searchsorted(ekey, k), len(ekey) - 1)
-    is_edge = ekey[i] == k
-    used = np.unique(E)
+_PAIR_CHUNK = 1 << 20
+
+
+def _box_pairs(P, used, lo, hi):
+    """Candidate (row, vertex) pairs for boxes [lo[r], hi[r]] (rows of (m, 3) arrays):
+    every used vertex (indices `used`) whose point lies in the closed box of row r is
+    paired with r (with others that do not: all vertices of the grid cells the box
+    meets).  Yields (rows, vertices) chunks of at most _PAIR_CHUNK pairs (one row's
+    pairs are never split).  The cells of a point and of a box's corners are computed
+    with the same monotone float expression, so a point in the box is in a cell from
+    the low corner's to the high corner's on every axis, whatever the rounding."""
     Q = P[used]
-    pa, pb = P[m[:, 0]], P[m[:, 1]]
-    lo = np.minimum(pa, pb) - tol
-    hi = np.maximum(pa, pb) + tol
-    h = float((hi - lo).max()) * (1 + 1e-9)
+    ext = (hi - lo).max(axis=1)
     base = np.minimum(lo.min(axis=0), Q.min(axis=0))
+    span = float((np.maximum(hi.max(axis=0), Q.max(axis=0)) - base).max())
+    h = max(float(np.percentile(ext, 90)), span * 1e-5)
+    if not h > 0:
+        h = 1.0
+    while True:   # coarser cells while the boxes meet too many (long boxes are few)
+        c0 = np.floor((lo - base) / h).astype(np.int64)
+        c1 = np.floor((hi - base) / h).astype(np.int64)
+        nc = c1 - c0 + 1
+        ncell = nc.prod(axis=1)
+        if int(ncell.sum()) <= 27 * len(lo) + (1 << 20):
+            break
+        h *= 2.0
     cell = np.floor((Q - base) / h).astype(np.int64)
-    dims = cell.max(axis=0) + 3
+    dims = np.maximum(cell.max(axis=0), c1.max(axis=0)) + 1
     ck = (cell[:, 0] * dims[1] + cell[:, 1]) * dims[2] + cell[:, 2]
     order = np.argsort(ck, kind="stable")
     cks = ck[order]
-    c0 = np.floor((lo - base) / h).astype(np.int64)
-    near = np.zeros(len(m), bool)
-    u = pb - pa
-    L = np.linalg.norm(u, axis=1)
-    u = u / L[:, None]
-    for dx in (0, 1):
-        for dy in (0, 1):
-            for dz in (0, 1):
-                c = c0 + np.array([dx, dy, dz])
-                key = (c[:, 0] * dims[1] + c[:, 1]) * dims[2] + c[:, 2]
-                a = np.searchsorted(cks, key, side="left")
-                b = np.searchsorted(cks, key, side="right")
-                cnt = b - a
-                si = np.repeat(np.arange(len(m)), cnt)
-                start = np.repeat(a - np.r_[0, np.cumsum(cnt)[:-1]], cnt)
-                vi = used[order[start + np.arange(cnt.sum())]]
-                d = P[vi] - pa[si]
-                t = (d * u[si]).sum(1)
-                off = np.linalg.norm(d - t[:, None] * u[si], axis=1)
-                hit = (off <= tol) & (t > tol) & (t < L[si] - tol) & \
-                    (vi != m[si, 0]) & (vi != m[si, 1])
-                near[si[hit]] = True
-    ok = is_edge & ~near
-    return {(min(int(a), int(b)), max(int(a), int(b))) for a, b in pairs[ok].tolist()}
+    # every (row, cell) of the rows' boxes, row-major
+    rc = np.repeat(np.arange(len(lo)), ncell)
+    k = np.arange(len(rc)) - np.repeat(np.cumsum(ncell) - ncell, ncell)
+    nz, ny = nc[rc, 2], nc[rc, 1]
+    cz = c0[rc, 2] + k % nz
+    cy = c0[rc, 1] + (k // nz) % ny
+    cx = c0[rc, 0] + k // (nz * ny)
+    key = (cx * dims[1] + cy) * dims[2] + cz
+    a_all = np.searchsorted(cks, key, side="left")
+    cnt_all = np.searchsorted(cks, key, side="right") - a_all
+    row_end = np.cumsum(ncell)                       # (row, cell) entries per row
+    row_pairs = np.cumsum(np.bincount(rc, weights=cnt_all, minlength=len(lo)).astype(np.int64))
+    s = 0
+    while s < len(lo):
+        done = int(row_pairs[s - 1]) if s else 0
+        e = max(s + 1, int(np.searchsorted(row_pairs, done + _PAIR_CHUNK, side="right")))
+        e = min(e, len(lo))
+        j0 = int(row_end[s - 1]) if s else 0
+        j1 = int(row_end[e - 1])
+        a, cnt = a_all[j0:j1], cnt_all[j0:j1]
+        si = np.repeat(rc[j0:j1], cnt)
+        start = np.repeat(a - (np.cumsum(cnt) - cnt), cnt)
+        vi = used[order[start + np.arange(int(cnt.sum()))]]
+        yield si, vi
+        s = e
+
+
+def _chain_edges(P, V, E, pairs, mg, tol, diam):
+    """A vectorised path of check (11): the input edges (pairs of input indices, the
+    first orientation of each (min, max) key) that pass it, as (min, max) keys.  As in
+    the per-edge check, the candidate mesh edges of an input edge (a, b) are those with
+    both ends in the box of a, b widened by tol and within tol of the line ab; the ends
+    of the candidates, in order along ab, must run from a to b (merged) joined by mesh
+    edges.  An edge whose ends along ab are not clearly apart (by 1e-12 of the PLC's
+    diameter) or that fails is left to the per-edge check."""
+    if len(pairs) == 0:
+        return set()
+    n = len(P)
+    ni = max(len(V), int(pairs.max()) + 1)
+    ukey = np.minimum(pairs[:, 0], pairs[:, 1]) * ni + np.maximum(pairs[:, 0], pairs[:, 1])
+    _, first = np.unique(ukey, return_index=True)
+    pr = pairs[np.sort(first)]
+    pa, pb = V[pr[:, 0]], V[pr[:, 1]]
+    # the per-edge check's own expressions, edge by edge (bit-identical u and L)
+    L = np.empty(len(pr))
+    u = np.empty((len(pr), 3))
+    with np.errstate(all="ignore"):
+        for i in range(len(pr)):
+            d = pb[i] - pa[i]
+            L[i] = float(np.linalg.norm(d))
+            u[i] = d / L[i]
+    good = np.isfinite(L) & (L > 0) & np.isfinite(u).all(axis=1)
+    pr, pa, pb, L, u = pr[good], pa[good], pb[good], L[good], u[good]
+    if len(pr) == 0:
+        return set()
+    blo, bhi = np.minimum(pa, pb) - tol, np.maximum(pa, pb) + tol
+    used = np.unique(E)
+    ns, nv = [], []
+    for si, vi in _box_pairs(P, used, blo, bhi):
+        X = P[vi]
+        ok = np.all(X >= blo[si], axis=1) & np.all(X <= bhi[si], axis=1)
+        si, vi, X = si[ok], vi[ok], X[ok]
+        dist = np.linalg.norm(np.cross(X - pa[si], u[si]), axis=1)
+        ok = dist <= tol
+        ns.append(si[ok])
+        nv.append(vi[ok])
+    si = np.concatenate(ns)
+    vi = np.concatenate(nv)
+    # the vertices near ab with a mesh edge to another one near ab: the candidates' ends
+    nk = np.sort(si * n + vi)
+    adj_v = np.concatenate([E[:, 0], E[:, 1]])
+    adj_w = np.concatenate([E[:, 1], E[:, 0]])
+    o = np.argsort(adj_v, kind="stable")
+    adj_w = adj_w[o]
+    ptr = np.r_[0, np.cumsum(np.bincount(adj_v, minlength=n))]
+    deg = ptr[vi + 1] - ptr[vi]
+    rep = np.repeat(np.arange(len(vi)), deg)
+    w = adj_w[np.repeat(ptr[vi], deg) + np.arange(int(deg.sum())) -
+              np.repeat(np.cumsum(deg) - deg, deg)]
+    wk = si[rep] * n + w
+    pos = np.minimum(np.searchsorted(nk, wk), max(len(nk) - 1, 0))
+    hit = nk[pos] == wk if len(nk) else np.zeros(len(wk), bool)
+    has = np.zeros(len(vi), bool)
+    has[rep[hit]] = True
+    si, vi = si[has], vi[has]
+    # in order along ab, ties by vertex index (the per-edge check's stable sort)
+    tv = ((P[vi] - pa[si]) * u[si]).sum(axis=1)
+    o = np.lexsort((vi, tv, si))
+    si, vi, tv = si[o], vi[o], tv[o]
+    m = len(pr)
+    cnt = np.bincount(si, minlength=m)
+    ok = cnt >= 2
+    first = np.r_[True, si[1:] != si[:-1]] if len(si) else np.zeros(0, bool)
+    last = np.r_[si[1:] != si[:-1], True] if len(si) else np.zeros(0, bool)
+    ends = np.array([[mg.get(int(x), int(x)) for x in r] for r in pr.tolist()],
+                    np.int64).reshape(-1, 2)
+    ok[si[first]] &= vi[first] == ends[si[first], 0]
+    ok[si[last]] &= vi[last] == ends[si[last], 1]
+    # consecutive ends are joined by mesh edges and clearly apart along ab
+    same = si[1:] == si[:-1]
+    x, y = vi[:-1][same], vi[1:][same]
+    ck = np.minimum(x, y) * n + np.maximum(x, y)
+    ekey = E[:, 0] * n + E[:, 1]
+    pos = np.minimum(np.searchsorted(ekey, ck), len(ekey) - 1)
+    link = (ekey[pos] == ck) & (tv[1:][same] - tv[:-1][same] > 1e-12 * diam)
+    bad = si[:-1][same][~link]
+    ok[bad] = False
+    return {(min(a, b), max(a, b)) for a, b in pr[ok].tolist()}
 
 
 def _triangle_facets(V, TF, ids, faces, A, B, C, cen, area, on_boundary, covered, tol,
@@ -733,7 +822,10 @@ def check_plc_tetmesh(points, tets, neighbors, vertices, facets, *, volume=None,
     # (11) edges
     E = np.sort(np.concatenate([T[:, [0, 1]], T[:, [0, 2]], T[:, [0, 3]], T[:, [1, 2]],
                                 T[:, [1, 3]], T[:, [2, 3]]]), axis=1)
-    E = np.unique(E, axis=0)
+    # unique rows through one int64 key per sorted edge (the same sorted rows)
+    ekey = np.unique(E[:, 0] * np.int64(n) + E[:, 1])
+    E = np.stack([ekey // n, ekey % n], axis=1)
+    del ekey
     EA, EB = P[E[:, 0]], P[E[:, 1]]
     elen = np.linalg.norm(EB - EA, axis=1)
     elo = np.minimum(EA, EB)
@@ -749,8 +841,10 @@ def check_plc_tetmesh(points, tets, neighbors, vertices, facets, *, volume=None,
             if len(r) < 2:
                 continue
             allpairs += list(zip(r, r[1:] + r[:1])) if len(r) >= 3 else [tuple(r)]
-    # fast path: an input edge that is a mesh edge with no mesh vertex near its inside
-    seen = _plain_edges(P, V, E, np.array(allpairs, np.int64).reshape(-1, 2), mg, tol)
+    # vectorised path (the same test for all edges at once); the per-edge loop below
+    # checks the edges it does not pass and names the failures
+    seen = _chain_edges(P, V, E, np.array(allpairs, np.int64).reshape(-1, 2), mg, tol,
+                        diam)
     for a, b in allpairs:
         if (min(a, b), max(a, b)) in seen:
             continue
