@@ -749,11 +749,13 @@ def check_plc_tetmesh(points, tets, neighbors, vertices, facets, *, volume=None,
                           delaunay=delaunay, brute_force=False, manifold=False)
     diam = float(np.linalg.norm(V.max(axis=0) - V.min(axis=0)))
     tol = rel_tol * diam
-    F, S, par = _face_keys(T)
+    _, S, _ = _face_keys(T)
     n = len(P)
     key = (S[:, 0] * n + S[:, 1]) * n + S[:, 2]
-    uk, first, cnt = np.unique(key, return_index=True, return_counts=True)
+    _, first, cnt = np.unique(key, return_index=True, return_counts=True)
+    del key
     faces = S[first]
+    del S, first
     on_boundary = cnt == 1
     A, B, C = P[faces[:, 0]], P[faces[:, 1]], P[faces[:, 2]]
     cen = (A + B + C) / 3.0
@@ -761,8 +763,7 @@ def check_plc_tetmesh(points, tets, neighbors, vertices, facets, *, volume=None,
     lo = np.minimum(np.minimum(A, B), C)
     hi = np.maximum(np.maximum(A, B), C)
     covered = np.zeros(len(faces), bool)
-    by_lo = [np.argsort(lo[:, x], kind="stable") for x in range(3)]
-    lo_sorted = [lo[by_lo[x], x] for x in range(3)]
+    by_lo = lo_sorted = None       # built for the first facet the loop below checks
     if isinstance(facets, np.ndarray) and facets.ndim == 2:
         flist = [list(map(int, r)) for r in facets]
     else:
@@ -790,6 +791,9 @@ def check_plc_tetmesh(points, tets, neighbors, vertices, facets, *, volume=None,
         ij = [(k + 1) % 3, (k + 2) % 3]
         allv = np.concatenate(R)
         flo, fhi = allv.min(axis=0) - tol, allv.max(axis=0) + tol
+        if by_lo is None:
+            by_lo = [np.argsort(lo[:, x], kind="stable") for x in range(3)]
+            lo_sorted = [lo[by_lo[x], x] for x in range(3)]
         cand = _window(by_lo, lo_sorted, flo, fhi)
         cand = cand[np.all(lo[cand] >= flo, axis=1) & np.all(hi[cand] <= fhi, axis=1)]
         d = np.abs(np.stack([(X[cand] - o) @ nrm for X in (A, B, C)], axis=1))
@@ -819,20 +823,16 @@ def check_plc_tetmesh(points, tets, neighbors, vertices, facets, *, volume=None,
     if stray.size:
         _fail("facets", "boundary faces on no facet", stray,
               lambda i: f"face {faces[i].tolist()}")
+    del faces, A, B, C, cen, area, lo, hi, covered, on_boundary, by_lo, lo_sorted
     # (11) edges
-    E = np.sort(np.concatenate([T[:, [0, 1]], T[:, [0, 2]], T[:, [0, 3]], T[:, [1, 2]],
-                                T[:, [1, 3]], T[:, [2, 3]]]), axis=1)
-    # unique rows through one int64 key per sorted edge (the same sorted rows)
-    ekey = np.unique(E[:, 0] * np.int64(n) + E[:, 1])
+    # the sorted unique edges (as np.unique(axis=0) of the sorted rows would give them),
+    # through one int64 key min * n + max per tet edge and a 1D unique
+    ekey = np.unique(np.concatenate([np.minimum(T[:, i], T[:, j]) * np.int64(n) +
+                                     np.maximum(T[:, i], T[:, j])
+                                     for i, j in ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3),
+                                                  (2, 3))]))
     E = np.stack([ekey // n, ekey % n], axis=1)
     del ekey
-    EA, EB = P[E[:, 0]], P[E[:, 1]]
-    elen = np.linalg.norm(EB - EA, axis=1)
-    elo = np.minimum(EA, EB)
-    ehi = np.maximum(EA, EB)
-    e_by = [np.argsort(elo[:, x], kind="stable") for x in range(3)]
-    elo_sorted = [elo[e_by[x], x] for x in range(3)]
-    seen = set()
     bad_edge = []
     mg = {int(k): int(v) for k, v in (merged or {}).items()}
     allpairs = []
@@ -845,7 +845,15 @@ def check_plc_tetmesh(points, tets, neighbors, vertices, facets, *, volume=None,
     # checks the edges it does not pass and names the failures
     seen = _chain_edges(P, V, E, np.array(allpairs, np.int64).reshape(-1, 2), mg, tol,
                         diam)
-    for a, b in allpairs:
+    rest = [(a, b) for a, b in allpairs if (min(a, b), max(a, b)) not in seen]
+    if rest:
+        EA, EB = P[E[:, 0]], P[E[:, 1]]
+        elen = np.linalg.norm(EB - EA, axis=1)
+        elo = np.minimum(EA, EB)
+        ehi = np.maximum(EA, EB)
+        e_by = [np.argsort(elo[:, x], kind="stable") for x in range(3)]
+        elo_sorted = [elo[e_by[x], x] for x in range(3)]
+    for a, b in rest:
         if (min(a, b), max(a, b)) in seen:
             continue
         seen.add((min(a, b), max(a, b)))
