@@ -116,3 +116,43 @@ def test_merged_duplicates(monkeypatch):
     fast, slow, ok, alle = _both(monkeypatch, m.points, m.tets, m.neighbors, V, F,
                                  volume=vol, merged=m.report["duplicates"], delaunay=False)
     assert fast == slow == "pass" and ok == alle
+
+
+@pytest.mark.parametrize("seed", [2, 5])
+def test_bumpy_spheres_split_edges(monkeypatch, seed):
+    # small dihedral angles: many input edges split by segment points into chains
+    kw, vol = Z.bumpy_sphere(2, seed, 0.6)
+    m = lepp.tetrahedralize(**kw)
+    assert not m.report.get("conformity_lost")
+    assert m.report["steiner"]["segments"] >= 1
+    fast, slow, ok, alle = _both(monkeypatch, m.points, m.tets, m.neighbors, kw["vertices"],
+                                 kw["facets"], volume=vol, merged=m.report.get("duplicates"),
+                                 delaunay=False)
+    assert fast == slow == "pass" and ok == alle
+
+
+@pytest.mark.parametrize("off,verdict", [(0.1, "pass"), (10.0, "edges")])
+def test_vertex_off_an_input_edge(monkeypatch, off, verdict):
+    # the refined cube's z = 0 face has mesh vertices along its diagonal 0-2; as an extra
+    # input edge it is a chain.  One of them moved within the face, across the diagonal,
+    # by `off` times the tolerance: within it the chain stands, beyond it the chain breaks
+    kw, vol = Z.cube()
+    m = lepp.tetrahedralize(**kw, max_volume=0.002)
+    V = kw["vertices"]
+    assert np.array_equal(V[0], [0, 0, 0]) and np.array_equal(V[2], [1, 1, 0])
+    F = list(kw["facets"]) + [{"polygons": [[0, 2]]}]
+    opt = dict(volume=vol, delaunay=False)
+    fast, slow, ok, alle = _both(monkeypatch, m.points, m.tets, m.neighbors, V, F, **opt)
+    assert fast == slow == "pass" and ok == alle
+    P = m.points.copy()
+    on = np.flatnonzero((P[:, 2] == 0) & (P[:, 0] == P[:, 1]) & (P[:, 0] > 0) & (P[:, 0] < 1))
+    assert len(on) >= 2
+    i = on[np.argmin(np.abs(P[on, 0] - 0.5))]
+    tol = 1e-9 * np.sqrt(3.0)
+    P[i] += off * tol * np.array([1.0, -1.0, 0.0]) / np.sqrt(2.0)
+    fast, slow, ok, alle = _both(monkeypatch, P, m.tets, m.neighbors, V, F, **opt)
+    if verdict == "pass":
+        assert fast == slow == "pass" and ok == alle
+    else:
+        assert fast == slow and fast[0] == "edges" and "edge 0-2" in fast[1]
+        assert ok == alle - {(0, 2)}
