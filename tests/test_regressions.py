@@ -58,8 +58,9 @@ def test_region_attributes_survive_refinement():
     att = m.triangle_attributes
     cen = m.points[m.triangles].mean(axis=1)
     assert np.all(att[cen[:, 0] < 0.5] == 7) and np.all(att[cen[:, 0] > 0.5] == 3)
-    area = 0.5 * np.abs(np.cross(m.points[m.triangles[:, 1]] - m.points[m.triangles[:, 0]],
-                                 m.points[m.triangles[:, 2]] - m.points[m.triangles[:, 0]]))
+    u = m.points[m.triangles[:, 1]] - m.points[m.triangles[:, 0]]
+    w = m.points[m.triangles[:, 2]] - m.points[m.triangles[:, 0]]
+    area = 0.5 * np.abs(u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0])
     assert np.all(area[cen[:, 0] > 0.5] <= 0.001 * (1 + 1e-12))
     assert np.all(area[cen[:, 0] < 0.5] <= 0.01 * (1 + 1e-12))
 
