@@ -235,6 +235,22 @@ def _incircle_b(adx, ady, bdx, bdy, cdx, cdy, w):
     return estimate(finlen, fin)
 
 
+@njit(refcount=False, inline="always")
+def _incircle_c(adx, ady, bdx, bdy, cdx, cdy,
+                adxtail, adytail, bdxtail, bdytail, cdxtail, cdytail):
+    """Stage C's first-order correction of in-circle for the tails of the rounded
+    differences (shared by _incircle_adapt and _incircle_dd)."""
+    return (((adx * adx + ady * ady)
+             * ((bdx * cdytail + cdy * bdxtail) - (bdy * cdxtail + cdx * bdytail))
+             + 2.0 * (adx * adxtail + ady * adytail) * (bdx * cdy - bdy * cdx))
+            + ((bdx * bdx + bdy * bdy)
+               * ((cdx * adytail + ady * cdxtail) - (cdy * adxtail + adx * cdytail))
+               + 2.0 * (bdx * bdxtail + bdy * bdytail) * (cdx * ady - cdy * adx))
+            + ((cdx * cdx + cdy * cdy)
+               * ((adx * bdytail + bdy * adxtail) - (ady * bdxtail + bdx * adytail))
+               + 2.0 * (cdx * cdxtail + cdy * cdytail) * (adx * bdy - ady * bdx)))
+
+
 @njit
 def _incircle_adapt(ax, ay, bx, by, cx, cy, dx, dy, permanent):
     """Stages B-D of :func:`incircle` (``permanent`` from stage A)."""
@@ -264,15 +280,8 @@ def _incircle_adapt(ax, ay, bx, by, cx, cy, dx, dy, permanent):
             and adytail == 0.0 and bdytail == 0.0 and cdytail == 0.0):
         return det
     errbound = ICCERRBOUND_C * permanent + RESULTERRBOUND * abs(det)
-    det += (((adx * adx + ady * ady)
-             * ((bdx * cdytail + cdy * bdxtail) - (bdy * cdxtail + cdx * bdytail))
-             + 2.0 * (adx * adxtail + ady * adytail) * (bdx * cdy - bdy * cdx))
-            + ((bdx * bdx + bdy * bdy)
-               * ((cdx * adytail + ady * cdxtail) - (cdy * adxtail + adx * cdytail))
-               + 2.0 * (bdx * bdxtail + bdy * bdytail) * (cdx * ady - cdy * adx))
-            + ((cdx * cdx + cdy * cdy)
-               * ((adx * bdytail + bdy * adxtail) - (ady * bdxtail + bdx * adytail))
-               + 2.0 * (cdx * cdxtail + cdy * cdytail) * (adx * bdy - ady * bdx)))
+    det += _incircle_c(adx, ady, bdx, bdy, cdx, cdy,
+                       adxtail, adytail, bdxtail, bdytail, cdxtail, cdytail)
     if det >= errbound or -det >= errbound:
         return det
 
@@ -377,15 +386,8 @@ def _incircle_dd(ax, ay, bx, by, cx, cy, dx, dy, permanent):
     if (adxtail == 0.0 and bdxtail == 0.0 and cdxtail == 0.0
             and adytail == 0.0 and bdytail == 0.0 and cdytail == 0.0):
         return abs(det) > err, det
-    det += (((adx * adx + ady * ady)
-             * ((bdx * cdytail + cdy * bdxtail) - (bdy * cdxtail + cdx * bdytail))
-             + 2.0 * (adx * adxtail + ady * adytail) * (bdx * cdy - bdy * cdx))
-            + ((bdx * bdx + bdy * bdy)
-               * ((cdx * adytail + ady * cdxtail) - (cdy * adxtail + adx * cdytail))
-               + 2.0 * (bdx * bdxtail + bdy * bdytail) * (cdx * ady - cdy * adx))
-            + ((cdx * cdx + cdy * cdy)
-               * ((adx * bdytail + bdy * adxtail) - (ady * bdxtail + bdx * adytail))
-               + 2.0 * (cdx * cdxtail + cdy * cdytail) * (adx * bdy - ady * bdx)))
+    det += _incircle_c(adx, ady, bdx, bdy, cdx, cdy,
+                       adxtail, adytail, bdxtail, bdytail, cdxtail, cdytail)
     errbound = ICCERRBOUND_C * permanent + 2.0 * RESULTERRBOUND * abs(det) + 2.0 * err
     return abs(det) >= errbound, det
 

@@ -50,7 +50,7 @@ import numpy as np
 from .._jit import njit
 from .geometry import vol6
 from .mesh import INF, OUT, FIRST, CT_SLOTS
-from .improve import tet_measures, orient_proj
+from .improve import tet_measures, orient_proj, normal_axis
 from .optimize import vertex_star
 
 NOT_MOVABLE = 0
@@ -371,16 +371,7 @@ def smooth_boundary_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, BW, PL, PLOK,
         for i in range(ns):
             x = BW.SX[i]
             y = BW.SY[i]
-            ux = P[x, 0] - P[v, 0]
-            uy = P[x, 1] - P[v, 1]
-            uz = P[x, 2] - P[v, 2]
-            wx = P[y, 0] - P[v, 0]
-            wy = P[y, 1] - P[v, 1]
-            wz = P[y, 2] - P[v, 2]
-            cx = abs(uy * wz - uz * wy)
-            cy = abs(uz * wx - ux * wz)
-            cz = abs(ux * wy - uy * wx)
-            ax = 0 if (cx >= cy and cx >= cz) else 1 if cy >= cz else 2
+            ax = normal_axis(P, v, x, y)
             o = orient_proj(P, ax, v, x, y)
             if o == 0.0:
                 return 0.0, seed, NOT_MOVABLE
