@@ -108,6 +108,7 @@ def locate(M, px, py, start, n_tri):
         seed ^= seed << np.uint32(5)
         r = np.int64(seed % np.uint32(3))
         moved = False
+        back = False
         nzero = 0
         zedge = NONE
         for k in range(3):
@@ -121,6 +122,7 @@ def locate(M, px, py, start, n_tri):
                     return e, OUTSIDE
                 if f // 3 == prev_t:
                     # already came from there: try the other edges first
+                    back = True
                     continue
                 prev_t = t
                 t = f // 3
@@ -129,8 +131,9 @@ def locate(M, px, py, start, n_tri):
             elif o == 0.0:
                 nzero += 1
                 zedge = e
-        if not moved:
-            # maybe the only negative edge was the one we came from
+        if not moved and back:
+            # the only negative edge was the one we came from (without one, this
+            # second pass would find no negative edge either: skipped)
             for k in range(3):
                 e = e0 + k
                 a = V[e]

@@ -152,6 +152,14 @@ def insert_segment(M, a, b, mark, qbuf, lbuf):
     P, V, TW, C, VE, ALIVE = M
     qcap = qbuf.shape[0] // 2
     while a != b:
+        # the edge a -> b already in the mesh (most segments of a Delaunay-like input):
+        # found by topology alone.  wedge_toward would return the same half-edge (no
+        # vertex other than b can lie on the ray a -> b before b or along the edge), at
+        # the cost of two orientations per edge around a
+        h = find_edge(M, a, b)
+        if h >= 0:
+            _mark(C, TW, h, mark)
+            break
         ax = P[a, 0]
         ay = P[a, 1]
         bx = P[b, 0]

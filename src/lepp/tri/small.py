@@ -18,10 +18,11 @@ compiled again into the refinement's entry)
       input range (options.input_scale) and the power-of-two scaling
       hole seeds (options.check_seeds)
       bounding triangle, Hilbert order (delaunay.insertion_order), insert_vertices
-      convex hull (hull_candidates, convex_hull)
-      segment checks: indices, zero length, repeats, crossings (the test of
-        crossings.segment_crossings, by a sweep)
-      insert_segments (hull edges, then the segments), count_inverted
+      convex hull (convex_hull over every vertex: no Akl-Toussaint filter)
+      segment checks: indices, zero length, repeats (linked lists, no sort)
+      insert_segments (hull edges, then the segments); crossings: CROSSING from
+        insert_segments, else, only when some segment is not one mesh edge, the test
+        of crossings.segment_crossings (by a sweep); count_inverted
       carving (outer_triangles, flood, hole seeds, finish_carving)
       [refinement: start_refinement's arrays, the area bound, find_apexes, presizing,
        fill_queue, refine_kernel (growing its buffers in place on FULL), the final
@@ -46,9 +47,10 @@ from .._jit import njit
 from .._codes import (OK, FULL, NONE, SUPER, HULL, BUDGET, PAUSE, IN_TRIANGLE, ON_EDGE,
                       ON_VERTEX, LAWSON_STAR)
 from .state import Mesh, Marks, Queues, Trace, Bounds
+from .mesh import find_edge
 from .delaunay import (hilbert_keys, init_bounding, insert_vertices, locate, locate_scan,
                        count_inverted, legalize_all, lawson)
-from .hull import convex_hull, hull_candidates
+from .hull import convex_hull
 from ..predicates import orient2d
 from .recover import insert_segments, N_ST, ST_FROM, ST_LAWSON
 from .carve import flood, outer_triangles, finish_carving, compact
@@ -204,6 +206,27 @@ def _any_crossing(xy, seg):
 
 
 @njit
+def _repeated_segment(seg, n):
+    """Whether two rows of seg (int64, endpoints in [0, n), none of zero length) are
+    the same segment in either orientation: the segments by their smaller endpoint in
+    linked lists, each compared with those before it (no sort)."""
+    ns = seg.shape[0]
+    head = np.full(n, -1, np.int64)
+    link = np.empty(ns, np.int64)
+    for j in range(ns):
+        u = min(seg[j, 0], seg[j, 1])
+        w = max(seg[j, 0], seg[j, 1])
+        k = head[u]
+        while k >= 0:
+            if max(seg[k, 0], seg[k, 1]) == w:
+                return True
+            k = link[k]
+        link[j] = head[u]
+        head[u] = j
+    return False
+
+
+@njit
 def _input_scale(xy):
     """options.input_scale of clean input: (ok, s).  Not ok where input_scale would
     raise or look closer (a nonzero coordinate small enough to need the low-bit test)."""
@@ -303,14 +326,8 @@ def _cdt(xy_in, seg_in, seeds_in, markers, spare):
         seg[j, 0] = a
         seg[j, 1] = b
         mx = max(mx, max(a, b))
-    if ns > 1:
-        key = np.empty(ns, np.int64)
-        for j in range(ns):
-            key[j] = min(seg[j, 0], seg[j, 1]) * (mx + 1) + max(seg[j, 0], seg[j, 1])
-        ko = _argsort2(key, np.zeros(ns, np.int64))
-        for j in range(1, ns):
-            if key[ko[j]] == key[ko[j - 1]]:
-                return nothing
+    if ns > 1 and _repeated_segment(seg, n):
+        return nothing
     # the engine (_driver.Engine, tri/mesh.new_state)
     nv = n + SUPER
     cap = 2 * n + 8 + spare
@@ -349,8 +366,11 @@ def _cdt(xy_in, seg_in, seeds_in, markers, spare):
     for v in range(nv):
         if dup[v] >= 0:
             return nothing       # duplicates: reported by the general path
-    kept = np.arange(SUPER, nv)
-    cand = hull_candidates(P, kept)
+    # the convex hull by the monotone chain over every vertex: on a few hundred
+    # vertices the Akl-Toussaint filter (hull_candidates) of the general path costs
+    # more than it saves (on a ring it drops none); the hull is the same, as the chain
+    # gives the one strictly convex hull from the lexicographically smallest vertex
+    cand = np.arange(SUPER, nv)
     # lexicographic (x, y) order, as np.lexsort (no two candidates coincide)
     m = cand.shape[0]
     cx_ = np.empty(m)
@@ -365,8 +385,6 @@ def _cdt(xy_in, seg_in, seeds_in, markers, spare):
     hull = convex_hull(P, lex)
     if hull.shape[0] < 3:
         return nothing
-    if ns > 1 and _any_crossing(xy, seg):
-        return nothing           # split at the crossings by the general path
     no_segments = ns == 0
     k_h = hull.shape[0]
     if no_segments:
@@ -403,7 +421,17 @@ def _cdt(xy_in, seg_in, seeds_in, markers, spare):
             qbuf = np.empty(2 * qbuf.shape[0], np.int32)
             lbuf = _grow1(lbuf, max(lbuf.shape[0], 8 * qbuf.shape[0]), 0)
     if code != OK:
-        return nothing
+        return nothing           # CROSSING (split by the general path) or a failure
+    # crossing segments (split at the crossings by the general path): a segment that
+    # crosses another at a point that is no vertex meets its constrained edges, and
+    # insert_segments returned CROSSING above; a crossing at a vertex lying inside both
+    # segments leaves neither as one mesh edge.  So if every segment is one edge of the
+    # mesh, no two cross; else the exact test of crossings.segment_crossings decides
+    for j in range(ns):
+        if find_edge(M, seg[j, 0] + SUPER, seg[j, 1] + SUPER) < 0:
+            if _any_crossing(xy, seg):
+                return nothing
+            break
     if count_inverted(M, n_tri):
         return nothing
     # carving: the exterior, then the holes (mesh2d._locate for the seeds)
