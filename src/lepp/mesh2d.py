@@ -804,6 +804,11 @@ _CRITERIA_OK = (None, "angle", "aspect")
 _SPLIT_CODES = {"all": 0, "interior": 1, "none": 2}
 _MIN_ASPECT = 4.0 / math.sqrt(3.0)
 _REFINE_NAMES = []
+_SMALL = []               # the module tri/small, imported on first use
+_NO_SEEDS = np.zeros((0, 2))
+_NO_SEGMENTS = np.zeros((0, 2), np.int64)
+_INT64 = np.dtype(np.int64)
+_ONES = []                # default markers: the first len(segments) are read (never written)
 
 
 def _real(v):
@@ -825,7 +830,11 @@ def _small_path(vertices, segments, holes, segment_markers, min_angle, max_area,
     variants, every point rule and criterion, split_segments.  Not covered (general
     path): regions, size, trace, progress, callback, hole rings, the all-triangles
     variant, and every input the general path would repair or reject."""
-    from .tri import small
+    if not _SMALL:
+        from .tri import small
+        _SMALL.append(small)
+        _ONES.append(np.ones(small.MAX_SMALL, np.int32))
+    small = _SMALL[0]
     # the options, checked as options.check_options would accept them
     var = _VARIANT_CODES.get(variant, -1) if variant is None or type(variant) is str else -1
     pt = _POINT_CODES.get(point, -1) if point is None or type(point) is str else -1
@@ -857,24 +866,26 @@ def _small_path(vertices, segments, holes, segment_markers, min_angle, max_area,
     try:
         xy = np.asarray(vertices, dtype=np.float64)
         if segments is None:
-            seg = np.zeros((0, 2), np.int64)
+            seg = _NO_SEGMENTS
         else:
             seg = np.asarray(segments)
             if seg.size == 0:
-                seg = np.zeros((0, 2), np.int64)
+                seg = _NO_SEGMENTS
             elif seg.dtype.kind not in "iu" or seg.ndim != 2 or seg.shape[1] != 2:
                 return None
-            else:
-                seg = seg.astype(np.int64)     # a copy: C order, int64
+            elif seg.dtype != _INT64 or not (seg.flags.c_contiguous and seg.flags.writeable):
+                # C order, int64, writeable (numba types a read-only array apart: another
+                # compilation); else passed as it is (the kernels only read it)
+                seg = seg.astype(np.int64)
         if holes is None:
-            seeds = np.zeros((0, 2))
+            seeds = _NO_SEEDS
         else:
             seeds = holes if isinstance(holes, np.ndarray) else np.asarray(holes)
             if seeds.dtype.kind not in "iuf" or seeds.ndim != 2 or seeds.shape[1] != 2:
                 return None
             seeds = np.ascontiguousarray(seeds, dtype=np.float64)
         if segment_markers is None:
-            markers = np.ones(len(seg), np.int32)
+            markers = _ONES[0]
         else:
             markers = np.ascontiguousarray(
                 np.asarray(segment_markers).reshape(-1).astype(np.int32))

@@ -394,7 +394,7 @@ def _cdt(xy_in, seg_in, seeds_in, markers, spare):
             seg[j, 1] = hull[(j + 1) % k_h] - SUPER
         seg_marker = np.ones(k_h, np.int32)
     else:
-        seg_marker = markers.copy()
+        seg_marker = markers[:ns].copy()
     ns = seg.shape[0]
     nhull = 0 if no_segments else k_h
     ends = np.empty((nhull + ns, 2), np.int64)
@@ -524,19 +524,25 @@ def small_cdt(xy_in, seg_in, seeds_in, markers, spare, finish):
     """The constrained Delaunay triangulation of a small clean input in one call:
     (code, s, M, n_tri, seg_ends, seg_marker, points, triangles, neighbors, segments,
     segment_markers, unused input vertices).  The first six are the state that
-    small_refine takes (see _cdt); the rest, with ``finish``, the output (else empty).
-    code FALLBACK: run the general path (mesh2d.build_cdt).
+    small_refine takes (see _cdt), without ``finish``; the rest, with ``finish``, the
+    output (the slots not filled hold stand-ins: never read them).  ``markers``: at
+    least one per segment, the first len(seg_in) are used (mesh2d passes one shared
+    array of ones).  code FALLBACK: run the general path (mesh2d.build_cdt).
 
     _cdt is inlined (numba re-optimises the code of every compiled callee in each
     caller: one level less is some seconds less of the cold start)."""
     code, s, M, n_tri, seg_ends, seg_marker = _cdt(xy_in, seg_in, seeds_in, markers, spare)
+    # the slots a caller does not read hold the arguments xy_in and markers where the
+    # types allow (numba returns an argument as the caller's own object: cheaper than a
+    # new array, some 0.3 us each) or empty arrays
     e = np.zeros((0, 3), np.int32)
     if code != OK or not finish:
-        return (code, s, M, n_tri, seg_ends, seg_marker, np.zeros((0, 2)), e, e,
-                np.zeros((0, 2), np.int32), np.zeros(0, np.int32), np.zeros(0, np.int64))
+        return (code, s, M, n_tri, seg_ends, seg_marker, xy_in, e, e,
+                np.zeros((0, 2), np.int32), markers, np.zeros(0, np.int64))
     code, pts, tri, nb, segs, segm, unused = _finish(M, n_tri, M.P.shape[0], xy_in, s,
                                                       seg_marker)
-    return code, s, M, n_tri, seg_ends, seg_marker, pts, tri, nb, segs, segm, unused
+    gone = Mesh(xy_in, markers, markers, markers, markers, np.zeros(0, np.uint8))
+    return code, s, gone, n_tri, e, markers, pts, tri, nb, segs, segm, unused
 
 
 # --------------------------------------------------------------------------- refinement
