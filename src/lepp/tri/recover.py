@@ -105,6 +105,15 @@ def insert_segments(M, ends, marks, offset, qbuf, lbuf, ST):
                 return code, 0
             ST[ST_LAWSON] = 0
         a = ends[k, 0] + offset if ST[ST_FROM] == NONE else ST[ST_FROM]
+        h = find_edge(M, a, b)
+        if h >= 0:
+            # already an edge: what insert_segment does first, without the call (its
+            # arguments cost more than the look-up on a Delaunay-like input)
+            _mark(M.C, M.TW, h, marks[k])
+            ST[ST_FROM] = NONE
+            k += 1
+            ST[ST_SEG] = k
+            continue
         code, info, a, ns = insert_segment(M, a, b, marks[k], qbuf, lbuf)
         if code != OK:
             ST[ST_SEG] = k
