@@ -309,6 +309,66 @@ def test_fused_path_is_taken_and_falls_back(monkeypatch):
     assert not any(seen)
 
 
+def test_fused_crossings_vertices_on_segments_repeats(monkeypatch):
+    """The fused CDT tests crossings after recovering the segments (CROSSING, or the
+    exact sweep when some segment is not one mesh edge) and repeated segments by linked
+    lists: crossings at a point and at a vertex inside both segments, and repeats, fall
+    back; a vertex on a segment and collinear overlaps give the general path's mesh."""
+    taken = []
+    orig = M._small_path
+
+    def spy(*a):
+        r = orig(*a)
+        taken.append(r is not None)
+        return r
+    sq = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]])
+    ring = [[0, 1], [1, 2], [2, 3], [3, 0]]
+    centre = np.vstack([sq, [[2.0, 1.5]]])           # on both diagonals
+    below = np.vstack([sq, [[2.0, 0.0]]])            # on segment 0-1
+    cases = [  # (vertices, segments, fused path taken)
+        (sq, ring + [[0, 2], [1, 3]], False),         # crossing at no vertex
+        (centre, ring + [[0, 2], [1, 3]], False),     # crossing at vertex 4
+        (centre, ring + [[0, 2], [3, 4]], True),      # a T at vertex 4: no crossing
+        (below, ring, True),                          # vertex 4 splits segment 0-1
+        (below, ring + [[0, 4]], True),               # collinear overlap, no crossing
+        (below, ring + [[4, 2], [4, 3]], True),
+        (sq, ring + [[0, 3]], False),                 # repeat of 3-0, beside 0-1
+        (sq, ring + [[2, 1], [1, 2]], False),         # repeats, both orientations
+    ]
+    for xy, seg, fused in cases:
+        taken.clear()
+        monkeypatch.setattr(M, "_small_path", spy)
+        try:
+            fast = lepp.triangulate(xy, seg)
+        except lepp.InputError as exc:
+            fast = exc
+        _general(monkeypatch)
+        try:
+            ref = lepp.triangulate(xy, seg)
+        except lepp.InputError as exc:
+            ref = exc
+        if isinstance(ref, Exception):
+            assert type(fast) is type(ref) and str(fast) == str(ref)
+        else:
+            _same(fast, ref)
+        assert taken == [fused], (xy.tolist(), seg)
+
+
+def test_fused_takes_int64_segments_uncopied():
+    """int64 segments go to the kernel as they are (read, never written); read-only
+    arrays are copied (numba would compile another specialisation for them)."""
+    a = np.linspace(0.0, 2.0 * np.pi, 12, endpoint=False)
+    xy = np.c_[np.cos(a), np.sin(a)]
+    seg = np.c_[np.arange(12), (np.arange(12) + 1) % 12].astype(np.int64)
+    keep = seg.copy()
+    m = lepp.triangulate(xy, seg)
+    assert np.array_equal(seg, keep)
+    ro = seg.copy()
+    ro.flags.writeable = False
+    assert digest(lepp.triangulate(xy, ro)) == digest(m)
+    assert digest(lepp.triangulate(xy, seg.astype(np.int32))) == digest(m)
+
+
 def test_fused_large_input_not_taken(monkeypatch):
     from lepp.tri import small
     n = small.MAX_SMALL + 1
