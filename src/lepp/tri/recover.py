@@ -16,7 +16,9 @@ from .topology import flip
 ST_SEG = 0         # the segment at hand
 ST_LAWSON = 1      # entries of its legalisation left on lbuf (0: none)
 ST_FROM = 2        # the vertex of segment ST[ST_SEG] to continue from (NONE: its start)
-N_ST = 3
+ST_WALKED = 3      # calls of insert_segment for input segments (marker > 0): a count of
+                   # 0 means every one was already a mesh edge (small._cdt's crossing test)
+N_ST = 4
 
 
 @njit(refcount=False)
@@ -86,10 +88,11 @@ def insert_segments(M, ends, marks, offset, qbuf, lbuf, ST):
     """insert_segment for every segment ends[k] + offset with marker marks[k], resumable.
 
     One call for all the segments (a Python loop over a million segments cost more than
-    the insertions).  ST (int64, N_ST) is the resumable state, (0, 0, NONE) on the
+    the insertions).  ST (int64, N_ST) is the resumable state, (0, 0, NONE, 0) on the
     first call, by the slots ST_SEG (the segment at hand), ST_LAWSON (the entries of a
-    legalisation left on lbuf) and ST_FROM (the vertex of that segment to continue
-    from; NONE: its first endpoint).  Returns (code, info): OK when all are in; FULL when
+    legalisation left on lbuf), ST_FROM (the vertex of that segment to continue
+    from; NONE: its first endpoint) and ST_WALKED (a count: input segments that were
+    not already one mesh edge).  Returns (code, info): OK when all are in; FULL when
     a buffer is too small (ST[ST_LAWSON] > 0: grow lbuf keeping lbuf[:ST[ST_LAWSON]];
     else grow qbuf and lbuf), then call again with the same ST -- the result is the same
     as with large buffers; CROSSING (info: the marker of the crossed constrained edge)
@@ -114,6 +117,8 @@ def insert_segments(M, ends, marks, offset, qbuf, lbuf, ST):
             k += 1
             ST[ST_SEG] = k
             continue
+        if marks[k] > 0:
+            ST[ST_WALKED] += 1
         code, info, a, ns = insert_segment(M, a, b, marks[k], qbuf, lbuf)
         if code != OK:
             ST[ST_SEG] = k

@@ -52,7 +52,7 @@ from .delaunay import (hilbert_keys, init_bounding, insert_vertices, locate, loc
                        count_inverted, legalize_all, lawson)
 from .hull import convex_hull
 from ..predicates import orient2d
-from .recover import insert_segments, N_ST, ST_FROM, ST_LAWSON
+from .recover import insert_segments, N_ST, ST_FROM, ST_LAWSON, ST_WALKED
 from .carve import flood, outer_triangles, finish_carving, compact
 from . import refine as K
 from . import thin
@@ -426,8 +426,9 @@ def _cdt(xy_in, seg_in, seeds_in, markers, spare):
     # crosses another at a point that is no vertex meets its constrained edges, and
     # insert_segments returned CROSSING above; a crossing at a vertex lying inside both
     # segments leaves neither as one mesh edge.  So if every segment is one edge of the
-    # mesh, no two cross; else the exact test of crossings.segment_crossings decides
-    for j in range(ns):
+    # mesh, no two cross (certainly so when each was one already: ST_WALKED = 0);
+    # else the exact test of crossings.segment_crossings decides
+    for j in range(ns if ST[ST_WALKED] > 0 else 0):
         if find_edge(M, seg[j, 0] + SUPER, seg[j, 1] + SUPER) < 0:
             if _any_crossing(xy, seg):
                 return nothing
