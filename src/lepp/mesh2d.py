@@ -808,7 +808,7 @@ _SMALL = []               # the module tri/small, imported on first use
 _NO_SEEDS = np.zeros((0, 2))
 _NO_SEGMENTS = np.zeros((0, 2), np.int64)
 _INT64 = np.dtype(np.int64)
-_ONES = []                # default markers: the first len(segments) are read (never written)
+_ONES = []                # default markers (the first len(segments) are read, never written)
 
 
 def _real(v):
@@ -873,7 +873,8 @@ def _small_path(vertices, segments, holes, segment_markers, min_angle, max_area,
                 seg = _NO_SEGMENTS
             elif seg.dtype.kind not in "iu" or seg.ndim != 2 or seg.shape[1] != 2:
                 return None
-            elif seg.dtype != _INT64 or not (seg.flags.c_contiguous and seg.flags.writeable):
+            elif (seg.dtype != _INT64 or not seg.flags.c_contiguous or
+                  not seg.flags.writeable):
                 # C order, int64, writeable (numba types a read-only array apart: another
                 # compilation); else passed as it is (the kernels only read it)
                 seg = seg.astype(np.int64)

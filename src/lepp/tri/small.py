@@ -526,24 +526,24 @@ def small_cdt(xy_in, seg_in, seeds_in, markers, spare, finish):
     (code, s, M, n_tri, seg_ends, seg_marker, points, triangles, neighbors, segments,
     segment_markers, unused input vertices).  The first six are the state that
     small_refine takes (see _cdt), without ``finish``; the rest, with ``finish``, the
-    output (the slots not filled hold stand-ins: never read them).  ``markers``: at
-    least one per segment, the first len(seg_in) are used (mesh2d passes one shared
-    array of ones).  code FALLBACK: run the general path (mesh2d.build_cdt).
+    output; the slots not filled hold None (all but code, s and n_tri on FALLBACK).
+    ``markers``: at least one per segment, the first len(seg_in) are used (mesh2d
+    passes one shared array of ones).  code FALLBACK: run the general path
+    (mesh2d.build_cdt).
 
     _cdt is inlined (numba re-optimises the code of every compiled callee in each
     caller: one level less is some seconds less of the cold start)."""
     code, s, M, n_tri, seg_ends, seg_marker = _cdt(xy_in, seg_in, seeds_in, markers, spare)
-    # the slots a caller does not read hold the arguments xy_in and markers where the
-    # types allow (numba returns an argument as the caller's own object: cheaper than a
-    # new array, some 0.3 us each) or empty arrays
-    e = np.zeros((0, 3), np.int32)
-    if code != OK or not finish:
-        return (code, s, M, n_tri, seg_ends, seg_marker, xy_in, e, e,
-                np.zeros((0, 2), np.int32), markers, np.zeros(0, np.int64))
+    # the slots a caller does not read hold None (numba: optional types), not arrays:
+    # each array returned is a Python object made (some 0.3 us)
+    if code != OK:
+        return (code, s, None, n_tri, None, None, None, None, None, None, None, None)
+    if not finish:
+        return (code, s, M, n_tri, seg_ends, seg_marker, None, None, None, None, None,
+                None)
     code, pts, tri, nb, segs, segm, unused = _finish(M, n_tri, M.P.shape[0], xy_in, s,
                                                       seg_marker)
-    gone = Mesh(xy_in, markers, markers, markers, markers, np.zeros(0, np.uint8))
-    return code, s, gone, n_tri, e, markers, pts, tri, nb, segs, segm, unused
+    return code, s, None, n_tri, None, None, pts, tri, nb, segs, segm, unused
 
 
 # --------------------------------------------------------------------------- refinement
