@@ -332,6 +332,7 @@ def test_fused_crossings_vertices_on_segments_repeats(monkeypatch):
         (below, ring, True),                          # vertex 4 splits segment 0-1
         (below, ring + [[0, 4]], True),               # collinear overlap, no crossing
         (below, ring + [[4, 2], [4, 3]], True),
+        (np.vstack([sq, [[5.0, 1.0]]]), ring, True),  # vertex 4 outside the domain
         (sq, ring + [[0, 3]], False),                 # repeat of 3-0, beside 0-1
         (sq, ring + [[2, 1], [1, 2]], False),         # repeats, both orientations
     ]
@@ -352,6 +353,8 @@ def test_fused_crossings_vertices_on_segments_repeats(monkeypatch):
         else:
             _same(fast, ref)
         assert taken == [fused], (xy.tolist(), seg)
+        if len(xy) == 5 and xy[4, 0] == 5.0:
+            assert fast.report["vertices_outside_domain"] == [4]
 
 
 def test_fused_takes_int64_segments_uncopied():

@@ -907,7 +907,7 @@ def _small_path(vertices, segments, holes, segment_markers, min_angle, max_area,
         if code != OK:
             return None
         report = {}
-        if len(unused):
+        if unused is not None:        # None: every input vertex is in a triangle
             report["vertices_outside_domain"] = unused.tolist()
         return TriMesh(pts, tri, sg, sm, nb, None, True, report, None)
     if not _REFINE_NAMES:     # imported on first use (refine2d imports this module)

@@ -526,7 +526,8 @@ def small_cdt(xy_in, seg_in, seeds_in, markers, spare, finish):
     (code, s, M, n_tri, seg_ends, seg_marker, points, triangles, neighbors, segments,
     segment_markers, unused input vertices).  The first six are the state that
     small_refine takes (see _cdt), without ``finish``; the rest, with ``finish``, the
-    output; the slots not filled hold None (all but code, s and n_tri on FALLBACK).
+    output (unused: None when there is none); the slots not filled hold None (all but
+    code, s and n_tri on FALLBACK).
     ``markers``: at least one per segment, the first len(seg_in) are used (mesh2d
     passes one shared array of ones).  code FALLBACK: run the general path
     (mesh2d.build_cdt).
@@ -543,6 +544,8 @@ def small_cdt(xy_in, seg_in, seeds_in, markers, spare, finish):
                 None)
     code, pts, tri, nb, segs, segm, unused = _finish(M, n_tri, M.P.shape[0], xy_in, s,
                                                       seg_marker)
+    if unused.shape[0] == 0:           # the common case: every input vertex is used
+        return code, s, None, n_tri, None, None, pts, tri, nb, segs, segm, None
     return code, s, None, n_tri, None, None, pts, tri, nb, segs, segm, unused
 
 
