@@ -169,7 +169,8 @@ def insert_segment(M, a, b, mark, qbuf, lbuf):
         # the edge a -> b already in the mesh (most segments of a Delaunay-like input):
         # found by topology alone.  wedge_toward would return the same half-edge (no
         # vertex other than b can lie on the ray a -> b before b or along the edge), at
-        # the cost of two orientations per edge around a
+        # the cost of two orientations per edge around a (or fail where a boundary
+        # stopped its rotation first: none while the bounding triangle is there)
         h = find_edge(M, a, b)
         if h >= 0:
             _mark(C, TW, h, mark)
