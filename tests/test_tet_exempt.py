@@ -1,8 +1,10 @@
 """What the input forbids in 3D: report["exempt"] lists the input dihedral angles between
 adjacent facets and the facet angles (between input segments of a facet) below 60
-degrees; a bad tetrahedron whose smallest dihedral angle is below min_dihedral at an edge
-touching such an input edge or corner of an angle below min_dihedral is exempt (not a
-target, not a failure)."""
+degrees (the facet angles: their count, the smallest and the 16 smallest corners); a bad
+tetrahedron whose smallest dihedral angle is below min_dihedral at an edge touching such
+an input edge of a dihedral angle below min_dihedral is exempt (not a target, not a
+failure).  Facet angles exempt nothing: they do not force a small dihedral angle
+(refine3d._Improver._input_exempt)."""
 import numpy as np
 import pytest
 
@@ -82,3 +84,65 @@ def test_criterion_below_the_input_angle_exempts_nothing():
     m = lepp.tetrahedralize(**kw, min_dihedral=25)
     assert m.complete and m.report["exempt"]["tets"] == 0
     assert tet_summary(m.points, m.tets)["min_dihedral"] >= 25
+
+
+def pyramid(apex_deg):
+    """A regular triangular pyramid whose three apex corners have the facet angle
+    apex_deg between two ridges; its dihedral angles are all above 60 degrees."""
+    a = np.radians(apex_deg)
+    L, R = 0.5 / np.sin(a / 2), 1 / np.sqrt(3)
+    h = np.sqrt(L * L - R * R)
+    V = np.array([(R * np.cos(t), R * np.sin(t), 0.0) for t in np.radians([90, 210, 330])] +
+                 [(0.0, 0.0, h)])
+    F = [[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]]
+    return dict(vertices=V, facets=F), np.sqrt(3) / 4 * h / 3
+
+
+def test_small_facet_angle_between_ridges_does_not_force_a_small_dihedral():
+    # the reason facet angles exempt nothing: 5-degree apex corners between ridges, and
+    # the bound is met there (measured: 20.07 degrees, 153 vertices, on main too)
+    kw, vol = pyramid(5.0)
+    m = lepp.tetrahedralize(**kw, min_dihedral=20, max_volume=vol / 100)
+    ex = m.report["exempt"]
+    assert ex["dihedral_angles"]["count"] == 0
+    assert ex["facet_angles"]["count"] >= 3
+    assert ex["facet_angles"]["smallest"] == pytest.approx(5.0, abs=1e-6)
+    assert m.complete and ex["tets"] == 0
+    check_plc_tetmesh(m.points, m.tets, m.neighbors, kw["vertices"], kw["facets"],
+                      volume=vol, delaunay=False)
+    assert tet_summary(m.points, m.tets)["min_dihedral"] >= 20.0
+
+
+def test_small_facet_angles_exempt_no_tetrahedron():
+    # a spheroid whose pole fans have 12-degree corners (input dihedral angles near 180):
+    # main exempted 36 tetrahedra at the poles by their facet angle
+    kw, vol = Z.big_surface(30, 6)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300)
+    ex = m.report["exempt"]
+    assert ex["dihedral_angles"]["count"] == 0
+    assert ex["facet_angles"]["smallest"] < 15
+    imp = m.report["improvement"]
+    assert ex["tets"] == 0 and imp["exempt"]["input_angle_tets"] == 0
+    # why targets were given up, one reason each
+    assert set(imp["given_up_why"]) == {"tries", "failed", "stalled", "budget"}
+    assert sum(imp["given_up_why"].values()) >= imp["exempt"]["given_up"] > 0
+    check_plc_tetmesh(m.points, m.tets, m.neighbors, kw["vertices"], kw["facets"],
+                      volume=vol, delaunay=False)
+
+
+def test_facet_angle_listing_is_bounded():
+    # nearly every corner of a triangulated surface is below 60 degrees: the report
+    # lists the count, the smallest and the 16 smallest corners (main: all of them)
+    from lepp.plc import validate
+    from lepp.refine3d import _small_facet_angles
+    kw, vol = Z.big_surface(30, 6)
+    f = lepp.tetrahedralize(**kw).report["exempt"]["facet_angles"]
+    every = _small_facet_angles(validate(kw["vertices"], kw["facets"]))
+    assert f["count"] == len(every) > 100
+    assert len(f["corners"]) == 16
+    angles = [x for _, _, x in f["corners"]]
+    assert angles == sorted(angles) and angles[0] == f["smallest"]
+    assert angles == sorted(x for _, _, x in every)[:16]
+    # every corner listed is a corner of its facet (input facet, input vertex)
+    for fac, v, _ in f["corners"]:
+        assert v in kw["facets"][fac]

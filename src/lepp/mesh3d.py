@@ -21,6 +21,7 @@ from .tet.delaunay import (insertion_order, first_simplex, insert_points, compac
 # which must neither overflow nor underflow float64 (Shewchuk: about [1e-45, 1e60]).
 MAX_COORD = 1e60
 MIN_EXTENT = 1e-45
+FACET_CORNERS = 16   # report["exempt"]["facet_angles"]["corners"]: the smallest ones
 
 
 def _as_points(points):
@@ -159,12 +160,15 @@ def tetrahedralize(points=None, facets=None, *, holes=None, regions=None, facet_
 
     A PLC's ``report["exempt"]`` says what the input forbids: ``dihedral_angles``
     {count, smallest, edges [(i, j, degrees)]}, the input edges where the domain's
-    dihedral angle between adjacent facets is below 60 degrees, ``facet_angles`` {count,
-    smallest, corners [(input facet, vertex, degrees)]}, the angles below 60 degrees
-    between input segments of a facet, ``tets`` the bad tetrahedra exempt because of
-    them (with min_dihedral: the smallest dihedral angle below it at an edge touching an
-    input edge or corner whose angle is below it; they are not improved and do not make
-    the result incomplete), and ``surface_keep`` (targets surface="keep" gave up).
+    dihedral angle between adjacent facets is below 60 degrees, ``tets`` the bad
+    tetrahedra exempt because of them (with min_dihedral: the smallest dihedral angle
+    below it at an edge touching an input edge whose dihedral angle is below it; they
+    are not improved and do not make the result incomplete), and ``surface_keep``
+    (targets surface="keep" gave up).  ``facet_angles`` {count, smallest, corners
+    [(input facet, vertex, degrees)]: the FACET_CORNERS smallest, by angle} describes
+    the angles below 60 degrees between input segments of a facet (nearly every corner
+    of a triangulated surface); it exempts nothing, since a small facet angle does not
+    force a small dihedral angle (refine3d._Improver._input_exempt).
 
     Raises InputError for fewer than 4 points, non-finite or out-of-range coordinates,
     points that are all coplanar, or an invalid PLC (lepp.plc.validate).
@@ -363,7 +367,8 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
                                                                default=None),
                             "edges": [(int(out_id[a]), int(out_id[b]), x) for a, b, x in dih]},
         "facet_angles": {"count": len(fa), "smallest": min((x for *_, x in fa), default=None),
-                         "corners": [(in_facet(f), int(out_id[v]), x) for f, v, x in fa]},
+                         "corners": [(in_facet(f), int(out_id[v]), x) for f, v, x in
+                                     sorted(fa, key=lambda c: (c[2], c[0], c[1]))[:FACET_CORNERS]]},
         "tets": 0, "surface_keep": 0}
     if reg_report is not None:
         report["regions"] = reg_report

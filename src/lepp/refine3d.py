@@ -269,8 +269,9 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     would remove or encroach a subface or subsegment, is given up (the kernel's
     ENCROACHED), not split.  small_angles: the input's small angles
     (small_input_angles, below); with min_dihedral, a bad tetrahedron whose smallest
-    dihedral angle is below it at an edge touching an input edge or facet corner of an
-    angle below it is exempt (not a target; report["exempt"]["input_angle_tets"]).
+    dihedral angle is below it at an edge touching an input edge of a dihedral angle
+    below it is exempt (not a target; report["exempt"]["input_angle_tets"]).  Facet
+    angles exempt nothing (``_input_exempt`` says why).
     progress: a one-line progress bar on stderr
     (tqdm when installed): vertices and queued targets while improving, then the sliver
     removal passes; it does not change the mesh.  _cavity_cap: the initial cavity
@@ -286,7 +287,11 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     max_per_target insertions or with no insertion possible (they stay bad: not
     complete), "surface_keep": targets given up because keep_surface forbids the point
     they need, "surface_keep_tets": those still there at the end (exempt: not counted in
-    still_bad), "input_angle_tets": bad ones small_angles exempts}, budget_hit, unforced / failed insertions, still_bad, the quality after
+    still_bad), "input_angle_tets": bad ones small_angles exempts}, given_up_why (the
+    give-ups by the kernel's last answer: "tries" max_per_target insertions used up,
+    "failed" no insertion possible (a refused cavity, redirections exhausted),
+    "stalled", "budget"; a target split later by the volume fallback stays counted
+    here), budget_hit, unforced / failed insertions, still_bad, the quality after
     the improvement and, with optimize, before and after sliver removal.  With trace:
     arrays vertices, tetrahedra, q_min, min_dihedral, max_dihedral, q_classes and
     dihedral_classes (counts per class, edges Q_EDGES and D_EDGES), phase.
@@ -377,6 +382,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
         report["optimize"] = opt_report
     still_bad = n_bad - n_keep
     report["still_bad"] = still_bad
+    report["given_up_why"] = dict(imp.give_up_codes)
     report["exempt"] = {"given_up": imp.exempt, "surface_keep": len(imp.forbidden),
                         "surface_keep_tets": n_keep, "input_angle_tets": n_input}
     complete = still_bad == 0
@@ -483,6 +489,8 @@ class _Improver:
         self.trace = []
         self.key = np.zeros(1024)
         self.given_up = set()
+        self.give_up_codes = {"tries": 0, "failed": 0, "stalled": 0,
+                             "budget": 0}   # why, per target
         self.forbidden = set()               # given up: surface="keep" forbids the split
         self.keep_surface = False
         self.stats = np.zeros(8, np.int64)   # kernel counters, see report below
@@ -492,20 +500,18 @@ class _Improver:
         self.bar = None                      # a Progress3, or None
 
     def set_input_angles(self, small):
-        """The small input angles (small_input_angles: segment end points and
-        angles, corner vertices and angles); those below min_dihedral exempt the bad
-        tetrahedra at them."""
+        """The small input angles (small_input_angles: segment end points and angles);
+        the input edges of a dihedral angle below min_dihedral exempt the bad tetrahedra
+        at them (_input_exempt; facet angles exempt nothing)."""
         d = self.crit["min_dih"]
         if small is None or d <= 0:
             return
         seg = np.asarray(small["segment_points"], np.float64).reshape(-1, 2, 3)
         seg = seg[np.asarray(small["segment_angles"], np.float64) < d]
-        cor = np.asarray(small["corners"], np.int64)
-        cor = cor[np.asarray(small["corner_angles"], np.float64) < d] + FIRST
-        if not len(seg) and not len(cor):
+        if not len(seg):
             return
         AB = seg[:, 1] - seg[:, 0]
-        self.exempt_geom = (seg[:, 0].copy(), AB, (AB ** 2).sum(axis=1), cor)
+        self.exempt_geom = (seg[:, 0].copy(), AB, (AB ** 2).sum(axis=1))
 
     def counts(self, report):
         """The insertion counters into report."""
@@ -565,17 +571,30 @@ class _Improver:
     def _input_exempt(self, slots):
         """Of the bad slots: those the input forbids to be good (exempt, not targets):
         the smallest dihedral angle below min_dihedral, at an edge with an endpoint on
-        an input edge whose dihedral angle is below min_dihedral, or at an input corner
-        of a facet angle below it (the 3D counterpart of the 2D input_angle rule)."""
+        an input edge whose dihedral angle is below min_dihedral (the 3D counterpart of
+        the 2D input_angle rule: a tetrahedron with that input edge as an edge has a
+        dihedral angle there of at most the domain's).
+
+        A small facet angle exempts nothing: it does not force a small dihedral angle.
+        At a corner v, the dihedral angles of a tetrahedron at its edges through v are
+        the angles of the spherical triangle it cuts from the unit sphere around v, and
+        the domain's dihedral angles at the input edges through v are the angles of the
+        spherical polygon the domain cuts; a facet angle at v is a side of that polygon.
+        A short side with angles at its ends of at least min_dihedral (else the input
+        edge rule above applies) carries a small spherical triangle with all its angles
+        near 60 degrees: a needle tetrahedron along the corner, whose dihedral angles at
+        its far edges are near 90.  Measured: a triangular pyramid with 5-degree apex
+        corners between ridges (dihedral angles above 60) meets 15 to 25 degrees with
+        nothing exempt (tests/test_tet_exempt.py)."""
         from .quality import dihedral_angles, _TE
-        A, AB, L2, corners = self.exempt_geom
+        A, AB, L2 = self.exempt_geom
         P = self.eng.S.P
         V = self.eng.S.T.reshape(-1, 4)[slots].astype(np.int64)
         D = dihedral_angles(P, V)
         e = np.argmin(D, axis=1)
         low = D[np.arange(len(V)), e] < self.crit["min_dih"]
         ends = np.stack([V[np.arange(len(V)), _TE[e, 0]], V[np.arange(len(V)), _TE[e, 1]]], 1)
-        hit = np.isin(ends, corners).any(axis=1)
+        hit = np.zeros(len(V), bool)
         if len(A):
             X = P[ends.reshape(-1)]                          # (2b, 3)
             R = X[:, None, :] - A[None]                      # (2b, k, 3)
@@ -748,6 +767,7 @@ class _Improver:
                         if used == 0 and n == 0:
                             # no progress possible (cannot happen with OUTT sized above):
                             # give the target up rather than spin
+                            code = -1
                             break
                         continue
                     if code == BUDGET:
@@ -761,6 +781,9 @@ class _Improver:
                         self.forbidden.add(verts)
                     else:
                         self.exempt += 1
+                        why = ("tries" if code == PAUSE else "stalled" if code == -1
+                               else "budget" if code == BUDGET else "failed")
+                        self.give_up_codes[why] += 1
             # the queue is empty (or the budget hit): the given-up targets over their
             # volume bound are split once each at a point inside, and the loop goes on
             split = 0
