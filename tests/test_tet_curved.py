@@ -81,3 +81,42 @@ def test_rotated_lblock_inserts_and_keeps_the_plc():
     assert len(m.tets) > 1000
     if m.complete:
         assert tet_summary(m.points, m.tets)["min_dihedral"] >= 15.0
+
+
+def test_torus_2400_facets_reaches_15_degrees():
+    # issue 14's torus of 2,400 facets (benchmarks/bench_tet_targets.py): main 11.46,
+    # incomplete (3 still bad: tetrahedra with two subfaces on the two facets of a
+    # 162-degree ridge, whose other two vertices are points on the quads' diagonals; no
+    # flip or move can part the two subfaces).  Sliver removal's vertex insertion
+    # (flip.insert_star) gives each such pair an inside vertex: measured complete,
+    # 18.00 degrees, 16 vertices inserted by sliver removal
+    P, F, vol = torus(60, 20)
+    kw = dict(vertices=P, facets=F)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 3000)
+    _plc_check(m, kw, vol)
+    assert m.complete, m.report.get("reason")
+    assert tet_summary(m.points, m.tets)["min_dihedral"] >= 15.0
+    imp = m.report["improvement"]
+    assert imp["optimize"]["inserted"] > 0
+    st = m.report["steiner"]
+    assert st["segments"] + st["facets"] + st["interior"] == len(m.points) - len(P)
+
+
+def test_torus_2400_facets_without_sliver_insertion(monkeypatch):
+    # the same run with insert=False is main's result: the insertion is what helps
+    import functools
+    from lepp.tet import optimize as O
+    monkeypatch.setattr(O, "optimize", functools.partial(O.optimize, insert=False))
+    P, F, vol = torus(60, 20)
+    m = lepp.tetrahedralize(vertices=P, facets=F, min_dihedral=15, max_volume=vol / 3000)
+    assert not m.complete and m.report["improvement"]["optimize"]["inserted"] == 0
+    assert tet_summary(m.points, m.tets)["min_dihedral"] < 15.0
+
+
+def test_sliver_insertion_respects_the_vertex_budget():
+    P, F, vol = torus(60, 20)
+    m = lepp.tetrahedralize(vertices=P, facets=F, min_dihedral=15, max_volume=vol / 3000,
+                            max_vertices=6000)
+    assert m.report["improvement"]["budget_hit"]
+    assert len(m.points) <= 6000
+    assert m.report["improvement"]["optimize"]["inserted"] == 0

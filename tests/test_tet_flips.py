@@ -331,3 +331,28 @@ def test_flips_on_plcs_keep_the_plc_checker_passing(size, name):
     b = lepp.tetrahedralize(V, F, min_dihedral=15, max_volume=vol / 300)
     check_plc_tetmesh(b.points, b.tets, b.neighbors, V, F, volume=vol, delaunay=False)
     assert dihedral_angles(b.points, b.tets).min() >= dihedral_angles(a.points, a.tets).min()
+
+
+def test_insert_star_parts_a_tetrahedron_on_two_facets_of_a_ridge():
+    # a flat tetrahedron (0, 1, 2, 3) under a roof: its faces (0, 1, 2) and (0, 1, 3) are
+    # hull faces of two facets meeting at the ridge (0, 1) at about 162 degrees (the
+    # torus's worst case, tests/test_tet_curved.py); a new vertex inside joins both
+    h0 = 0.16
+    X = np.array([[-1, 0, 0], [1, 0, 0], [0, 1, h0], [0, -1, h0], [0, 0, 1.5]], float)
+    eng = _engine(X, [[0, 1, 2, 3], [0, 2, 3, 4], [1, 2, 3, 4]])
+    P0, T0, _, faces0 = _result(eng)
+    d0 = dihedral_angles(P0, T0).min()
+    t = [s for s in range(3) if sorted(eng.tet_verts(s)) == [FIRST + i for i in range(4)]][0]
+    nv = eng.nv
+    eng.S.P[nv] = 0.0
+    code, gain, seed = FL.insert_star(eng.S, eng.W, eng.CT, eng.B, FL.new_flip_work(), t,
+                                      nv, 0.0, 0.0, 0.5, 32, np.int64(88172645))
+    assert code == OK and gain > 0.5
+    eng.nv += 1
+    P, T, nb, faces = _result(eng)
+    assert len(P) == 6 and np.isin(5, T)                 # the new vertex is used
+    assert _sorted_faces(faces) == _sorted_faces(faces0)   # the hull faces stay
+    assert tet_volumes(P, T).sum() == pytest.approx(tet_volumes(P0, T0).sum(), rel=1e-12)
+    assert dihedral_angles(P, T).min() > d0 + 0.5
+    # the vertex is strictly inside: no hull face has it
+    assert not np.isin(5, faces)

@@ -353,7 +353,8 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     t2 = time.perf_counter()
     if optimize and any_crit:
         from .tet import optimize as O
-        oo = dict(qfloor=crit["min_q"], vmax=crit["max_vol"], boundary=not keep_surface)
+        oo = dict(qfloor=crit["min_q"], vmax=crit["max_vol"], boundary=not keep_surface,
+                  max_vertices=budget)
         if crit["min_dih"] > 0:
             oo["target"] = max(18.0, crit["min_dih"])
         oo.update(optimize_options or {})
@@ -366,6 +367,9 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
                 imp.run()
                 imp.counts(report)
                 opt_report["improved_again"] = n_bad - n_keep
+        # the sliver removal's new vertices (inside the domain) count as interior points
+        report["inserted"] += opt_report["inserted"]
+        report["interior_points"] += opt_report["inserted"]
     if own_bar:
         imp.bar.close()
     report["time_optimize"] = time.perf_counter() - t2

@@ -31,7 +31,14 @@ edge removal (3-2 is its case n = 3)::
                           dihedral angle, by dynamic programming over the polygon's
                           sub-chains (Klingner and Shewchuk, 2007)
 
-The replacement itself (``_replace``) is one routine for every flip: it collects the
+vertex insertion (``insert_star``, sliver removal's last resort)::
+
+    a new vertex p strictly inside a cavity of up to CAV_MAX inside tetrahedra around a
+    bad one (grown across the faces, not subfaces, whose tetrahedron with p would stay
+    bad) is joined to every boundary face of the cavity; subfaces stay faces (with
+    their marks), the union is the same (the volumes add up), no old vertex is lost
+
+The replacement itself (``_replace``) is one routine for every flip and the insertion: it collects the
 boundary faces of the old set with their outside twins and face marks, matches every
 face of the new tetrahedra to one of them or to another new face (a dry run first, so a
 mismatch changes nothing), reuses the old slots, then free slots, then fresh ones, frees
@@ -42,7 +49,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .._jit import njit
-from .._codes import OK, FULL, FAILED
+from .._codes import OK, FULL, FAILED, BUDGET
 from .mesh import CT_SLOTS, CT_FREE
 from .geometry import vol6
 from .improve import tet_measures
@@ -75,6 +82,11 @@ class FlipWork(NamedTuple):
     QDP   float64 (16 * 16) best smallest dihedral of each sub-chain (edge removal)
     KDP   int32 (16 * 16)   its apex
     STK   int32 (64)        sub-chain stack
+    NBR   int32 (64)        insertion: the tetrahedron behind each new one's old face
+                            (-1: a subface or outside, the cavity cannot grow there)
+    CAND  float64 (3 * 16)  insertion: the fixed candidate positions
+    The insertion cavity (insert_star) holds up to CAV_MAX = 24 old tetrahedra in OLD
+    and up to 64 new ones in NEWV, SL, LNK (BF*: 128 boundary faces).
     """
     RING: np.ndarray
     R: np.ndarray
@@ -89,16 +101,19 @@ class FlipWork(NamedTuple):
     QDP: np.ndarray
     KDP: np.ndarray
     STK: np.ndarray
+    NBR: np.ndarray
+    CAND: np.ndarray
 
 
 def new_flip_work():
     return FlipWork(RING=np.zeros(16, np.int32), R=np.zeros(16, np.int32),
-                    OLD=np.zeros(16, np.int32), NEWV=np.zeros(64, np.int32),
-                    SL=np.zeros(16, np.int32), BFK=np.zeros(192, np.int32),
-                    BFO=np.zeros(64, np.int32), BFM=np.zeros(64, np.int32),
-                    USE=np.zeros(64, np.int32), LNK=np.zeros(64, np.int32),
+                    OLD=np.zeros(32, np.int32), NEWV=np.zeros(4 * 64, np.int32),
+                    SL=np.zeros(64, np.int32), BFK=np.zeros(3 * 128, np.int32),
+                    BFO=np.zeros(128, np.int32), BFM=np.zeros(128, np.int32),
+                    USE=np.zeros(128, np.int32), LNK=np.zeros(4 * 64, np.int32),
                     QDP=np.zeros(256, np.float64), KDP=np.zeros(256, np.int32),
-                    STK=np.zeros(64, np.int32))
+                    STK=np.zeros(64, np.int32), NBR=np.zeros(64, np.int32),
+                    CAND=np.zeros(3 * 16, np.float64))
 
 
 # --------------------------------------------------------------------------- replacement
@@ -541,3 +556,277 @@ def flip_pass(S, W, CT, B, FW, LIST, n, start, target, qfloor, vmax, gain_min, C
                     break
         i += 1
     return OK, n, n
+
+
+# --------------------------------------------------------------------------- vertex insertion
+C_INSERT = 5            # vertices inserted by insert_pass
+CAV_MAX = 24            # tetrahedra in an insertion cavity (FlipWork: OLD, NEWV, BF*)
+
+
+@njit(refcount=False)
+def _cavity_star(S, B, FW, t, nv, need, qmin, vlim):
+    """The cavity for vertex nv (at S.P[nv]) seeded with inside tetrahedron t and its
+    inside neighbours across faces that are not subfaces, grown across every boundary
+    face (not a subface, inside behind it, at most CAV_MAX tetrahedra) whose new
+    tetrahedron with nv would score below `need`: the old set in FW.OLD, the new
+    tetrahedra (each boundary face with nv in place of the vertex across it) in
+    FW.NEWV.  Returns (nold, m, smallest dihedral of the new ones); -1 when one is not
+    positive, breaks the limits, the volumes do not add up to the cavity's (a star
+    that wraps twice) or an old vertex would be left inside (the star has no edge to
+    it)."""
+    T = S.T
+    NB = S.NB
+    P = S.P
+    lab = B.IN[t]
+    OLD = FW.OLD
+    NEWV = FW.NEWV
+    NBR = FW.NBR
+    OLD[0] = t
+    nold = 1
+    bt = 4 * t
+    for k in range(4):
+        if B.FM[bt + k] != 0:
+            continue
+        u = NB[bt + k] >> 2
+        if B.IN[u] != lab or _in_old(OLD, nold, u):
+            continue
+        OLD[nold] = u
+        nold += 1
+    while True:
+        m = 0
+        for i in range(nold):
+            bi = 4 * OLD[i]
+            for k in range(4):
+                u = NB[bi + k] >> 2
+                if _in_old(OLD, nold, u):
+                    continue
+                if m == NBR.shape[0]:
+                    return nold, m, -1.0
+                for j in range(4):
+                    NEWV[4 * m + j] = T[bi + j]
+                NEWV[4 * m + k] = nv
+                NBR[m] = u if B.FM[bi + k] == 0 and B.IN[u] == lab else -1
+                m += 1
+        grown = False
+        smin = 180.0
+        for j in range(m):
+            b = 4 * j
+            x = _score(P, NEWV[b], NEWV[b + 1], NEWV[b + 2], NEWV[b + 3], qmin, vlim)
+            if (x < 0.0 or x < need) and NBR[j] >= 0 and nold < CAV_MAX and \
+                    not _in_old(OLD, nold, NBR[j]):
+                OLD[nold] = NBR[j]
+                nold += 1
+                grown = True
+            if x < 0.0:
+                smin = -1.0
+            elif smin >= 0.0:
+                smin = min(smin, x)
+        if not grown:
+            break
+    if smin < 0.0:
+        return nold, m, -1.0
+    # the star wraps the cavity once: the volumes add up (all are positive)
+    v_old = 0.0
+    for i in range(nold):
+        bi = 4 * OLD[i]
+        v_old += vol6(P, T[bi], T[bi + 1], T[bi + 2], T[bi + 3])
+    v_new = 0.0
+    for j in range(m):
+        b = 4 * j
+        v_new += vol6(P, NEWV[b], NEWV[b + 1], NEWV[b + 2], NEWV[b + 3])
+    if abs(v_new - v_old) > 1e-9 * v_old:
+        return nold, m, -1.0
+    # every old vertex stays a vertex (is on a boundary face)
+    for i in range(nold):
+        bi = 4 * OLD[i]
+        for k in range(4):
+            w = T[bi + k]
+            found = False
+            for j in range(4 * m):
+                if NEWV[j] == w:
+                    found = True
+                    break
+            if not found:
+                return nold, m, -1.0
+    return nold, m, smin
+
+
+@njit(refcount=False)
+def insert_star(S, W, CT, B, FW, t, nv, qfloor, vmax, gain_min, n_random, seed):
+    """Insert the new vertex nv into a cavity around inside tetrahedron t
+    (_cavity_star): every boundary face of the cavity (subfaces among them, which keep
+    their marks) is joined to nv (module docstring).  nv goes to the best of a few
+    candidates -- the centroid of t with its neighbours, their centroids, the apex of a
+    regular tetrahedron on each subface of t and the mean of two such apexes -- and
+    random points around the best so far (a quarter of t's mean edge, halved every
+    eighth try); a candidate counts only if every new tetrahedron is positive by the
+    exact orient3d (so nv lies strictly inside the cavity, off every subface) and within
+    the q and volume limits (those of the cavity if weaker).  Taken if the smallest
+    dihedral angle of the new tetrahedra exceeds t's by more than gain_min degrees
+    (and so every old one's: t is in the cavity).  Returns (OK, gain, seed), (NO_FLIP,
+    0, seed) or (FULL, 0, seed): no slot (grow the tetrahedron arrays; nothing
+    changed).  S.P needs room for nv."""
+    T = S.T
+    NB = S.NB
+    P = S.P
+    lab = B.IN[t]
+    if lab == 0:
+        return NO_FLIP, 0.0, seed
+    bt = 4 * t
+    q0, s0, dmax0, rho0, v0 = tet_measures(P, T[bt], T[bt + 1], T[bt + 2], T[bt + 3])
+    need = s0 + gain_min
+    # candidates around t and its neighbours
+    OLD = FW.OLD
+    OLD[0] = t
+    nold = 1
+    for k in range(4):
+        u = NB[bt + k] >> 2
+        if B.FM[bt + k] == 0 and B.IN[u] == lab and not _in_old(OLD, nold, u):
+            OLD[nold] = u
+            nold += 1
+    cx = 0.0
+    cy = 0.0
+    cz = 0.0
+    for i in range(nold):
+        bi = 4 * OLD[i]
+        for k in range(4):
+            cx += 0.25 * P[T[bi + k], 0] / nold
+            cy += 0.25 * P[T[bi + k], 1] / nold
+            cz += 0.25 * P[T[bi + k], 2] / nold
+    base = FW.CAND
+    nb = 0
+    for i in range(nold):
+        bi = 4 * OLD[i]
+        for c in range(3):
+            base[3 * nb + c] = 0.25 * (P[T[bi], c] + P[T[bi + 1], c] + P[T[bi + 2], c] +
+                                       P[T[bi + 3], c])
+        nb += 1
+    base[3 * nb] = cx
+    base[3 * nb + 1] = cy
+    base[3 * nb + 2] = cz
+    nb += 1
+    nap = 0
+    ax = 0.0
+    ay = 0.0
+    az = 0.0
+    le = 0.0
+    for i in range(3):
+        for j in range(i + 1, 4):
+            a = T[bt + i]
+            c = T[bt + j]
+            le += np.sqrt((P[a, 0] - P[c, 0]) ** 2 + (P[a, 1] - P[c, 1]) ** 2 +
+                          (P[a, 2] - P[c, 2]) ** 2)
+    le /= 6.0
+    for k in range(4):
+        if B.FM[bt + k] == 0:
+            continue
+        x = T[bt + ((k + 1) & 3)]
+        y = T[bt + ((k + 2) & 3)]
+        z = T[bt + ((k + 3) & 3)]
+        ux = P[y, 0] - P[x, 0]
+        uy = P[y, 1] - P[x, 1]
+        uz = P[y, 2] - P[x, 2]
+        vx = P[z, 0] - P[x, 0]
+        vy = P[z, 1] - P[x, 1]
+        vz = P[z, 2] - P[x, 2]
+        nx = uy * vz - uz * vy
+        ny = uz * vx - ux * vz
+        nz = ux * vy - uy * vx
+        nn = np.sqrt(nx * nx + ny * ny + nz * nz)
+        if not nn > 0.0:
+            continue
+        gx = (P[x, 0] + P[y, 0] + P[z, 0]) / 3.0
+        gy = (P[x, 1] + P[y, 1] + P[z, 1]) / 3.0
+        gz = (P[x, 2] + P[y, 2] + P[z, 2]) / 3.0
+        w = T[bt + k]
+        if nx * (P[w, 0] - gx) + ny * (P[w, 1] - gy) + nz * (P[w, 2] - gz) < 0.0:
+            nn = -nn
+        e = (np.sqrt(ux * ux + uy * uy + uz * uz) + np.sqrt(vx * vx + vy * vy + vz * vz) +
+             np.sqrt((P[z, 0] - P[y, 0]) ** 2 + (P[z, 1] - P[y, 1]) ** 2 +
+                     (P[z, 2] - P[y, 2]) ** 2)) / 3.0
+        h = 0.8165 * e / nn
+        base[3 * nb] = gx + h * nx
+        base[3 * nb + 1] = gy + h * ny
+        base[3 * nb + 2] = gz + h * nz
+        ax += base[3 * nb]
+        ay += base[3 * nb + 1]
+        az += base[3 * nb + 2]
+        nb += 1
+        nap += 1
+    if nap == 2:
+        base[3 * nb] = 0.5 * ax
+        base[3 * nb + 1] = 0.5 * ay
+        base[3 * nb + 2] = 0.5 * az
+        nb += 1
+    vlim = max(vmax, v0) if vmax > 0.0 else np.inf
+    qmin = min(qfloor, q0)
+    best = -1.0
+    bx = cx
+    by = cy
+    bz = cz
+    for j in range(nb + n_random):
+        if j < nb:
+            px = base[3 * j]
+            py = base[3 * j + 1]
+            pz = base[3 * j + 2]
+        else:
+            r = 0.25 * le * 0.5 ** ((j - nb) // 8)
+            seed ^= (seed << 13) & 0xFFFFFFFF
+            seed ^= seed >> 17
+            seed ^= (seed << 5) & 0xFFFFFFFF
+            px = bx + r * ((seed & 0x3FF) / 512.0 - 1.0)
+            py = by + r * (((seed >> 10) & 0x3FF) / 512.0 - 1.0)
+            pz = bz + r * (((seed >> 20) & 0x3FF) / 512.0 - 1.0)
+        P[nv, 0] = px
+        P[nv, 1] = py
+        P[nv, 2] = pz
+        nold, m, s = _cavity_star(S, B, FW, t, nv, need, qmin, vlim)
+        if s > best:
+            best = s
+            bx = px
+            by = py
+            bz = pz
+    if best < 0.0 or best <= need:
+        return NO_FLIP, 0.0, seed
+    P[nv, 0] = bx
+    P[nv, 1] = by
+    P[nv, 2] = bz
+    nold, m, s = _cavity_star(S, B, FW, t, nv, need, qmin, vlim)
+    code = _replace(S, W, CT, B, FW, nold, m)
+    if code != OK:
+        return code, 0.0, seed
+    S.ID[nv] = nv - 1
+    return OK, s - s0, seed
+
+
+@njit(refcount=False)
+def insert_pass(S, W, CT, B, FW, LIST, n, start, target, qfloor, vmax, gain_min, nv,
+                max_nv, cap_nv, n_random, seed, COUNTS, NEWVS, k0):
+    """insert_star on the tetrahedra LIST[start:n] still below target (degrees), new
+    vertices nv, nv + 1, ... up to max_nv (the vertex budget) into NEWVS[k0:].  Returns
+    (code, i, nv, seed, k): OK when done, BUDGET at max_nv, FULL at i (grow the vertex
+    arrays if nv == cap_nv, else the tetrahedron arrays, and call again from i)."""
+    P = S.P
+    T = S.T
+    k = k0
+    i = start
+    while i < n:
+        t = LIST[i]
+        if S.ALIVE[t] == 0 or B.IN[t] == 0 or _dmin(P, T, t) >= target:
+            i += 1
+            continue
+        if nv >= max_nv:
+            return BUDGET, i, nv, seed, k
+        if nv >= cap_nv:
+            return FULL, i, nv, seed, k
+        code, gain, seed = insert_star(S, W, CT, B, FW, t, nv, qfloor, vmax, gain_min,
+                                       n_random, seed)
+        if code == FULL:
+            return FULL, i, nv, seed, k
+        if code == OK:
+            COUNTS[C_INSERT] += 1
+            NEWVS[k] = nv
+            k += 1
+            nv += 1
+        i += 1
+    return OK, n, nv, seed, k

@@ -18,9 +18,15 @@ tetrahedron is ever flat or inverted; a move does not change the topology.  Then
 boundary Steiner points of the tetrahedra still bad move the same way but within their
 facet's plane or along their input edge (tet/bsmooth.py; not with boundary=False, the
 driver's surface="keep").  Input vertices stay where they are (so every input vertex is
-a vertex at its place, and the facets and input edges are covered as before).  After a
-flip or a move the mesh is a valid tetrahedralization but in general no longer
-Delaunay.
+a vertex at its place, and the facets and input edges are covered as before).  Last,
+each tetrahedron still bad may get a new vertex inside the domain (flip.insert_pass:
+the star of a point in a small cavity around it, subfaces kept, taken only if it raises
+the cavity's smallest dihedral angle by insert_gain degrees; within the vertex budget).
+That is what parts a tetrahedron with two subfaces on the two facets of a ridge (the
+2,400-facet torus: four surface vertices, 162 degrees at the ridge), which no flip
+(every subface stays) and no move (its input vertices are fixed, its other two slide
+along input edges) can.  After a flip, a move or an insertion the mesh is a valid
+tetrahedralization but in general no longer Delaunay.
 
     star of v: the tetrahedra with vertex v, found by a search across the faces that
     contain v, from VT[v]
@@ -257,7 +263,8 @@ def next_list(P, T, NB, VT, IN, ALIVE, VIS, stamp, STAR, MK, LIST, n, MOVED, nmo
 
 
 def optimize(eng, imp, target=18.0, passes=32, n_random=16, qfloor=0.0, vmax=0.0,
-             flips=True, before=None, boundary=True, work_factor=3.0):
+             flips=True, before=None, boundary=True, work_factor=3.0, insert=True,
+             insert_gain=0.5, max_vertices=None):
     """Sliver removal on the tetrahedra whose smallest dihedral angle is below `target`
     (degrees), for at most `passes` passes or until a pass changes nothing (module
     docstring; after the first pass the list is short, so later passes are cheap: on
@@ -275,16 +282,21 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=16, qfloor=0.0, vmax=0.0
     quality scan of the mesh, if the caller has it; boundary: also move the boundary
     Steiner points of the tetrahedra still bad after the interior smoothing, within
     their facet or along their input edge (tet/bsmooth.py; False: surface="keep", no
-    boundary point moves).
+    boundary point moves); insert: a new vertex for each tetrahedron still bad after the
+    moves (flip.insert_pass, not with flips=False) if that raises the smallest dihedral
+    angle of its cavity by more than insert_gain degrees, while the vertices stay
+    within max_vertices (the improvement's budget; None: no bound).
 
     Returns a report: per pass ("passes", a list of dicts) the tetrahedra below target
     at its start ("bad"), the flips by kind ("flip23", "flip32", "flip44",
     "edge_removal": 5 to flip.MAX_RING tetrahedra around the edge) and the vertices
     moved ("moves": interior; "moved_boundary": facet and segment points,
     "moved_facet", "moved_segment", "tried_boundary": the movable boundary points
-    tried); "moves" (per pass, interior and boundary), the target, and the quality
-    before and after."""
-    from .flip import flip_pass, new_flip_work, C_23, C_32, C_44, C_EDGE
+    tried), the vertices inserted ("inserted"); "moves" (per pass, interior, boundary
+    and inserted), "inserted" (in all), the target, and the quality before and
+    after."""
+    from .flip import flip_pass, insert_pass, new_flip_work, C_23, C_32, C_44, C_EDGE, C_INSERT
+    from .mesh import FIRST
     from .._codes import FULL
     from .mesh import CT_SLOTS, CT_FREE
     from . import bsmooth as BS
@@ -306,6 +318,7 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=16, qfloor=0.0, vmax=0.0
     n = -1
     LIST = np.zeros(0, np.int32)
     work = 0
+    inserted = 0
     for _ in range(passes):
         S, B = eng.S, eng.B
         if imp.stamp > 2 ** 31 - 2 ** 24:
@@ -367,6 +380,35 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=16, qfloor=0.0, vmax=0.0
                            tried_boundary=int(BCOUNTS[2]))
         rep["moves"] = mi
         rep["moved_boundary"] = m - mi
+        ni = 0
+        if insert and flips and nb:
+            # a new vertex in the cavity of each tetrahedron still bad (flip.insert_pass)
+            max_nv = FIRST + max_vertices if max_vertices is not None else 2 ** 31 - 2
+            start = 0
+            k = m
+            while True:
+                S, B = eng.S, eng.B
+                COUNTS[C_INSERT] = 0
+                code, start, nv, seed, k = insert_pass(S, eng.W, eng.CT, B, FW, LIST, n, start,
+                                                       target, float(qfloor), float(vmax),
+                                                       float(insert_gain), eng.nv, max_nv,
+                                                       len(S.P), n_random, seed, COUNTS,
+                                                       MOVED, k)
+                ni += int(COUNTS[C_INSERT])
+                eng.nv = int(nv)
+                if code != FULL:
+                    break
+                if eng.nv >= len(eng.S.P):
+                    eng.grow_vertices()
+                    nvc = len(eng.S.P)
+                    FIXED = np.concatenate([FIXED, np.zeros(nvc - len(FIXED), np.uint8)])
+                    MARK = np.zeros(nvc, np.uint8)
+                    MOVED = np.concatenate([MOVED, np.zeros(nvc - len(MOVED), np.int32)])
+                else:
+                    eng._grow_tets(int(eng.CT[CT_SLOTS]) + 64)
+            m = int(k)
+            inserted += ni
+        rep["inserted"] = ni
         moves.append(m)
         passes_rep.append(rep)
         imp.record("optimize")
@@ -380,4 +422,4 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=16, qfloor=0.0, vmax=0.0
         LIST = OUT
     after = imp.scan()
     return {"target": target, "moves": moves, "passes": passes_rep, "before": before,
-            "after": after}
+            "after": after, "inserted": inserted}
