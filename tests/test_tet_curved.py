@@ -120,3 +120,34 @@ def test_sliver_insertion_respects_the_vertex_budget():
     assert m.report["improvement"]["budget_hit"]
     assert len(m.points) <= 6000
     assert m.report["improvement"]["optimize"]["inserted"] == 0
+
+
+def test_spheroid_pole_fans_do_not_cascade():
+    # a UV spheroid whose pole fans have 12-degree facet corners: main spent its vertex
+    # budget (11,416 vertices, 1.70 degrees, incomplete), 1,021 points within 1e-4 of
+    # a pole, the splits of each spoke encroaching the next one's.  Bad tetrahedra
+    # within the protected ball of such a corner are no targets (refine3d._protected);
+    # measured: complete, 17.55 degrees, 1,832 vertices
+    kw, vol = Z.big_surface(30, 6)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300)
+    _plc_check(m, kw, vol)
+    imp = m.report["improvement"]
+    assert imp["protected"]["corners"] > 0 and imp["protected"]["skipped"] > 0
+    assert not imp["budget_hit"]
+    assert m.complete, m.report.get("reason")
+    assert tet_summary(m.points, m.tets)["min_dihedral"] >= 15.0
+    V = np.asarray(kw["vertices"])
+    for pole in (V[0], V[-1]):
+        assert np.linalg.norm(m.points[len(V):] - pole, axis=1).min() > 1e-3
+
+
+def test_protected_targets_left_bad_count():
+    # protection only stops the targeting: without sliver removal, the bad tetrahedra
+    # left in the protected balls are still bad and the result is not complete
+    kw, vol = Z.big_surface(30, 6)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300, optimize=False)
+    _plc_check(m, kw, vol)
+    imp = m.report["improvement"]
+    assert imp["protected"]["skipped"] > 0
+    assert not m.complete and imp["still_bad"] > 0
+    assert m.report["exempt"]["tets"] == 0

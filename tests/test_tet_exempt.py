@@ -108,6 +108,8 @@ def test_small_facet_angle_between_ridges_does_not_force_a_small_dihedral():
     assert ex["facet_angles"]["count"] >= 3
     assert ex["facet_angles"]["smallest"] == pytest.approx(5.0, abs=1e-6)
     assert m.complete and ex["tets"] == 0
+    # nor is the apex protected (refine3d._protected): its facets are far from coplanar
+    assert m.report["improvement"]["protected"] == {"corners": 0, "skipped": 0}
     check_plc_tetmesh(m.points, m.tets, m.neighbors, kw["vertices"], kw["facets"],
                       volume=vol, delaunay=False)
     assert tet_summary(m.points, m.tets)["min_dihedral"] >= 20.0

@@ -271,7 +271,9 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     (small_input_angles, below); with min_dihedral, a bad tetrahedron whose smallest
     dihedral angle is below it at an edge touching an input edge of a dihedral angle
     below it is exempt (not a target; report["exempt"]["input_angle_tets"]).  Facet
-    angles exempt nothing (``_input_exempt`` says why).
+    angles exempt nothing (``_input_exempt`` says why); about a corner of a small facet
+    angle on a nearly flat surface, bad tetrahedra within their volume bound are no
+    targets (``_protected``: the small-angle cascade), but still count as bad.
     progress: a one-line progress bar on stderr
     (tqdm when installed): vertices and queued targets while improving, then the sliver
     removal passes; it does not change the mesh.  _cavity_cap: the initial cavity
@@ -291,7 +293,9 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     give-ups by the kernel's last answer: "tries" max_per_target insertions used up,
     "failed" no insertion possible (a refused cavity, redirections exhausted),
     "stalled", "budget"; a target split later by the volume fallback stays counted
-    here), budget_hit, unforced / failed insertions, still_bad, the quality after
+    here), protected {"corners": protected corners, "skipped": bad tetrahedra not
+    taken as targets there, each time one was queued}, budget_hit, unforced / failed
+    insertions, still_bad, the quality after
     the improvement and, with optimize, before and after sliver removal.  With trace:
     arrays vertices, tetrahedra, q_min, min_dihedral, max_dihedral, q_classes and
     dihedral_classes (counts per class, edges Q_EDGES and D_EDGES), phase.
@@ -337,11 +341,11 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
                                        crit["max_vol"])) if crit["max_vol"] > 0 else 64 * len(X)
     imp = _Improver(eng, crit, size, variant, budget, subface_point, max_per_target, trace)
     imp.keep_surface = bool(keep_surface)
+    if len(vbounds) > 2:
+        imp.vbounds = vbounds
     imp.set_input_angles(small_angles)
     own_bar = progress is True
     imp.bar = Progress3() if own_bar else (progress or None)
-    if len(vbounds) > 2:
-        imp.vbounds = vbounds
     if any_crit:
         imp.run()
     t1 = time.perf_counter()
@@ -387,6 +391,8 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     still_bad = n_bad - n_keep
     report["still_bad"] = still_bad
     report["given_up_why"] = dict(imp.give_up_codes)
+    report["protected"] = {"corners": 0 if imp.protect is None else len(imp.protect[0]),
+                           "skipped": imp.n_protected}
     report["exempt"] = {"given_up": imp.exempt, "surface_keep": len(imp.forbidden),
                         "surface_keep_tets": n_keep, "input_angle_tets": n_input}
     complete = still_bad == 0
@@ -501,15 +507,34 @@ class _Improver:
         self.vbounds = None                  # volume bound per IN label (regions)
         self.exempt_geom = None              # small input angles (set_input_angles)
         self.n_input_exempt = 0
+        self.protect = None                  # (corner points, radii): small facet angles
+        self.n_protected = 0
         self.bar = None                      # a Progress3, or None
 
     def set_input_angles(self, small):
-        """The small input angles (small_input_angles: segment end points and angles);
-        the input edges of a dihedral angle below min_dihedral exempt the bad tetrahedra
-        at them (_input_exempt; facet angles exempt nothing)."""
+        """The small input angles (small_input_angles): the input edges of a dihedral
+        angle below min_dihedral exempt the bad tetrahedra at them (_input_exempt;
+        facet angles exempt nothing); the corners of a facet angle below min_dihedral
+        whose facets are all within FLAT_TURN degrees of coplanar (and on no such input
+        edge) are protected (_protected), with a volume bound only."""
         d = self.crit["min_dih"]
         if small is None or d <= 0:
             return
+        cor = np.asarray(small["corners"], np.int64)
+        sel = np.asarray(small["corner_angles"], np.float64) < d
+        # corners on an input edge of a small dihedral angle: that rule's (below)
+        sharp = [v for a, b, x in small["dihedral"] if x < d for v in (a, b)]
+        sel &= ~np.isin(cor, np.asarray(sharp, np.int64))
+        vb = self.crit["max_vol"] if self.vbounds is None else \
+            float(np.max(self.vbounds, initial=0.0))
+        sel &= np.asarray(small["corner_turn"], np.float64) < FLAT_TURN
+        if PROTECT > 0 and sel.any() and vb > 0:
+            cv, inv = np.unique(cor[sel], return_inverse=True)
+            rad = np.full(len(cv), np.inf)
+            np.minimum.at(rad, inv, np.asarray(small["corner_segment"])[sel])
+            # at most the edge of a regular tetrahedron of the volume bound
+            h = (6.0 * np.sqrt(2.0) * vb) ** (1.0 / 3.0)
+            self.protect = (self.eng.S.P[cv + FIRST].copy(), PROTECT * np.minimum(rad, h))
         seg = np.asarray(small["segment_points"], np.float64).reshape(-1, 2, 3)
         seg = seg[np.asarray(small["segment_angles"], np.float64) < d]
         if not len(seg):
@@ -528,7 +553,9 @@ class _Improver:
                       volume_fallbacks=int(st[7]))
 
     # ------------------------------------------------------------------ criteria
-    def _bad(self, slots):
+    def _bad(self, slots, targets=True):
+        """The badness key of each slot (-1: good or exempt); targets=False: the
+        protected corners (_protected) do not hide bad tetrahedra (the final count)."""
         eng = self.eng
         n = len(slots)
         if len(self.key) < n:
@@ -570,7 +597,47 @@ class _Improver:
                 self.n_input_exempt = len(ex)
             else:
                 self.n_input_exempt = 0
+        if self.protect is not None and targets:
+            idx = np.flatnonzero(key >= 0)
+            if len(idx):
+                ex = idx[self._protected(slots[idx])]
+                key[ex] = -1.0
+                self.n_protected += len(ex)
         return key
+
+    def _protected(self, slots):
+        """Of the bad slots: those not to be targets because they lie within the ball
+        about a protected corner (set_input_angles: a facet angle below min_dihedral,
+        the facets about the corner within FLAT_TURN degrees of coplanar) -- all four
+        vertices within PROTECT times the shorter of the corner's shortest input segment
+        and the edge of a regular tetrahedron of the volume bound -- and are within
+        their volume bound.  At such a corner the surface about it is nearly a plane
+        and the 2D small-angle cascade happens: a split of one input edge encroaches
+        the next one's subsegment, whose split encroaches the first's nearer the corner
+        (main: spheroid_2400, whose pole fans have 40 corners of 9 degrees and whose
+        first rings have thin quads, spent 57,000 of its 92,000 vertices within 10
+        degrees of its poles, points down to 3e-7 from them, and hit its budget).  Not
+        an exemption: sliver removal still works on them, and one still bad at the end
+        counts (still_bad).  Measured: spheroid_2400 complete at 18.00 degrees with
+        74,425 vertices; PROTECT 0.5 or 1.0, only the poles, or every corner whatever
+        its facets (bumpy_sphere 7.08 -> 5.87) were worse."""
+        C, rad = self.protect
+        eng = self.eng
+        V = eng.S.T.reshape(-1, 4)[slots]
+        X = eng.S.P[V]                                   # (b, 4, 3)
+        inside = np.zeros(len(slots), bool)
+        for c in range(len(C)):
+            inside |= (((X - C[c]) ** 2).sum(axis=2) < rad[c] ** 2).all(axis=1)
+        if inside.any():
+            c = self.crit
+            bound = (np.full(len(slots), c["max_vol"]) if self.vbounds is None
+                     else self.vbounds[eng.B.IN[slots]])
+            i = np.flatnonzero(inside & (bound > 0))
+            if len(i):
+                from .quality import tet_volumes
+                big = tet_volumes(eng.S.P, V[i]) > bound[i]
+                inside[i[big]] = False
+        return inside
 
     def _input_exempt(self, slots):
         """Of the bad slots: those the input forbids to be good (exempt, not targets):
@@ -610,7 +677,8 @@ class _Improver:
 
     def push(self, slots):
         slots = np.ascontiguousarray(slots, np.int32)
-        if self.size is None and self.vbounds is None and self.exempt_geom is None:
+        if self.size is None and self.vbounds is None and self.exempt_geom is None and \
+                self.protect is None:
             # badness and push in one kernel call
             if len(self.key) < len(slots):
                 self.key = np.zeros(2 * len(slots))
@@ -635,7 +703,7 @@ class _Improver:
         eng = self.eng
         ns = int(eng.CT[CT_SLOTS])
         slots = np.flatnonzero((eng.S.ALIVE[:ns] == 1) & (eng.B.IN[:ns] != 0))
-        bad = slots[self._bad(slots) >= 0]
+        bad = slots[self._bad(slots, targets=False) >= 0]
         n_input = self.n_input_exempt if self.exempt_geom is not None else 0
         if not self.forbidden:
             return len(bad), 0, n_input
@@ -805,6 +873,8 @@ class _Improver:
 
 # --------------------------------------------------------------------------- small input angles
 SMALL_ANGLE = 60.0   # input dihedral and facet angles below this are reported
+PROTECT = 1.5        # radius of a protected corner / its shortest input segment
+FLAT_TURN = 30.0     # degrees: a protected corner's facets are this close to coplanar
 
 
 def _turn(e, r0, d):
@@ -978,7 +1048,32 @@ def small_input_angles(plc, P, tets, inside, face_facet):
     dih = _small_dihedrals(np.asarray(P, np.float64), T, FF, len(plc.points))
     fa = _small_facet_angles(plc)
     Pp = np.asarray(P, np.float64)
+    # the shortest input segment at each corner vertex
+    Sg = np.asarray(plc.segments, np.int64).reshape(-1, 2)
+    Ls = np.linalg.norm(Pp[Sg[:, 0]] - Pp[Sg[:, 1]], axis=1) if len(Sg) else np.zeros(0)
+    short = np.full(len(plc.points), np.inf)
+    if len(Sg):
+        np.minimum.at(short, Sg[:, 0], Ls)
+        np.minimum.at(short, Sg[:, 1], Ls)
+    # the largest turn between the normals of two facets at a segment through each
+    # vertex (0: the facets about it are coplanar)
+    turn = np.zeros(len(plc.points))
+    sf = np.asarray(plc.segment_facets, np.int64)
+    if len(Sg):
+        Nrm = np.asarray(plc.normals, np.float64)
+        Nrm = Nrm / np.linalg.norm(Nrm, axis=1)[:, None]
+        key = np.minimum(Sg[:, 0], Sg[:, 1]) * len(plc.points) + np.maximum(Sg[:, 0], Sg[:, 1])
+        o = np.argsort(key, kind="stable")
+        ks = key[o]
+        same = np.flatnonzero(ks[1:] == ks[:-1])
+        i, j = o[same], o[same + 1]
+        c = np.abs(np.einsum("ij,ij->i", Nrm[sf[i]], Nrm[sf[j]]))
+        ang = np.degrees(np.arccos(np.clip(c, 0.0, 1.0)))
+        for w in (Sg[i, 0], Sg[i, 1]):
+            np.maximum.at(turn, w, ang)
     return {"dihedral": dih, "facet": fa,
+            "corner_segment": np.array([short[v] for _, v, _ in fa], np.float64),
+            "corner_turn": np.array([turn[v] for _, v, _ in fa], np.float64),
             "segment_points": np.array([[Pp[a], Pp[b]] for a, b, _ in dih]).reshape(-1, 2, 3),
             "segment_angles": np.array([x for _, _, x in dih], np.float64),
             "corners": np.array([v for _, v, _ in fa], np.int64),
