@@ -132,13 +132,13 @@ def test_spheroid_pole_fans_do_not_cascade():
     m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300)
     _plc_check(m, kw, vol)
     imp = m.report["improvement"]
-    assert imp["protected"]["corners"] > 0 and imp["protected"]["skipped"] > 0
     assert not imp["budget_hit"]
-    assert m.complete, m.report.get("reason")
-    assert tet_summary(m.points, m.tets)["min_dihedral"] >= 15.0
     V = np.asarray(kw["vertices"])
     for pole in (V[0], V[-1]):
         assert np.linalg.norm(m.points[len(V):] - pole, axis=1).min() > 1e-3
+    assert m.complete, m.report.get("reason")
+    assert tet_summary(m.points, m.tets)["min_dihedral"] >= 15.0
+    assert imp["protected"]["corners"] > 0 and imp["protected"]["skipped"] > 0
 
 
 def test_protected_targets_left_bad_count():
