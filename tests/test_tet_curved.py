@@ -57,14 +57,16 @@ def test_bumpy_sphere_ends_and_keeps_the_plc():
 
 
 def test_torus_2400_facets_keeps_the_plc():
-    # measured at vol / 3000: incomplete (199 still bad, 759 targets given up), 50,746
-    # vertices, smallest dihedral 0.80, checker passes (main: conformity lost, no
-    # tetrahedra)
+    # measured at vol / 1000: complete, 78,532 vertices, smallest dihedral 15.01 (133
+    # vertices inserted by sliver removal), checker passes (main 36d0d42: incomplete, 7
+    # still bad, 2.87; session 5: conformity lost, no tetrahedra)
     P, F, vol = torus(40, 30)
     kw = dict(vertices=P, facets=F)
     m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 1000)
     _plc_check(m, kw, vol)
     assert len(m.tets) > 1000
+    assert m.complete, m.report.get("reason")
+    assert tet_summary(m.points, m.tets)["min_dihedral"] >= 15.0
 
 
 def test_rotated_lblock_inserts_and_keeps_the_plc():
