@@ -57,14 +57,16 @@ def test_bumpy_sphere_ends_and_keeps_the_plc():
 
 
 def test_torus_2400_facets_keeps_the_plc():
-    # measured at vol / 3000: incomplete (199 still bad, 759 targets given up), 50,746
-    # vertices, smallest dihedral 0.80, checker passes (main: conformity lost, no
-    # tetrahedra)
+    # measured at vol / 1000: complete, 78,532 vertices, smallest dihedral 15.01 (133
+    # vertices inserted by sliver removal), checker passes (main 36d0d42: incomplete, 7
+    # still bad, 2.87; session 5: conformity lost, no tetrahedra)
     P, F, vol = torus(40, 30)
     kw = dict(vertices=P, facets=F)
     m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 1000)
     _plc_check(m, kw, vol)
     assert len(m.tets) > 1000
+    assert m.complete, m.report.get("reason")
+    assert tet_summary(m.points, m.tets)["min_dihedral"] >= 15.0
 
 
 def test_rotated_lblock_inserts_and_keeps_the_plc():
@@ -81,3 +83,73 @@ def test_rotated_lblock_inserts_and_keeps_the_plc():
     assert len(m.tets) > 1000
     if m.complete:
         assert tet_summary(m.points, m.tets)["min_dihedral"] >= 15.0
+
+
+def test_torus_2400_facets_reaches_15_degrees():
+    # issue 14's torus of 2,400 facets (benchmarks/bench_tet_targets.py): main 11.46,
+    # incomplete (3 still bad: tetrahedra with two subfaces on the two facets of a
+    # 162-degree ridge, whose other two vertices are points on the quads' diagonals; no
+    # flip or move can part the two subfaces).  Sliver removal's vertex insertion
+    # (flip.insert_star) gives each such pair an inside vertex: measured complete,
+    # 18.00 degrees, 16 vertices inserted by sliver removal
+    P, F, vol = torus(60, 20)
+    kw = dict(vertices=P, facets=F)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 3000)
+    _plc_check(m, kw, vol)
+    assert m.complete, m.report.get("reason")
+    assert tet_summary(m.points, m.tets)["min_dihedral"] >= 15.0
+    imp = m.report["improvement"]
+    assert imp["optimize"]["inserted"] > 0
+    st = m.report["steiner"]
+    assert st["segments"] + st["facets"] + st["interior"] == len(m.points) - len(P)
+
+
+def test_torus_2400_facets_without_sliver_insertion(monkeypatch):
+    # the same run with insert=False is main's result: the insertion is what helps
+    import functools
+    from lepp.tet import optimize as O
+    monkeypatch.setattr(O, "optimize", functools.partial(O.optimize, insert=False))
+    P, F, vol = torus(60, 20)
+    m = lepp.tetrahedralize(vertices=P, facets=F, min_dihedral=15, max_volume=vol / 3000)
+    assert not m.complete and m.report["improvement"]["optimize"]["inserted"] == 0
+    assert tet_summary(m.points, m.tets)["min_dihedral"] < 15.0
+
+
+def test_sliver_insertion_respects_the_vertex_budget():
+    P, F, vol = torus(60, 20)
+    m = lepp.tetrahedralize(vertices=P, facets=F, min_dihedral=15, max_volume=vol / 3000,
+                            max_vertices=6000)
+    assert m.report["improvement"]["budget_hit"]
+    assert len(m.points) <= 6000
+    assert m.report["improvement"]["optimize"]["inserted"] == 0
+
+
+def test_spheroid_pole_fans_do_not_cascade():
+    # a UV spheroid whose pole fans have 12-degree facet corners: main spent its vertex
+    # budget (11,416 vertices, 1.70 degrees, incomplete), 1,021 points within 1e-4 of
+    # a pole, the splits of each spoke encroaching the next one's.  Bad tetrahedra
+    # within the protected ball of such a corner are no targets (refine3d._protected);
+    # measured: complete, 17.55 degrees, 1,832 vertices
+    kw, vol = Z.big_surface(30, 6)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300)
+    _plc_check(m, kw, vol)
+    imp = m.report["improvement"]
+    assert not imp["budget_hit"]
+    V = np.asarray(kw["vertices"])
+    for pole in (V[0], V[-1]):
+        assert np.linalg.norm(m.points[len(V):] - pole, axis=1).min() > 1e-3
+    assert m.complete, m.report.get("reason")
+    assert tet_summary(m.points, m.tets)["min_dihedral"] >= 15.0
+    assert imp["protected"]["corners"] > 0 and imp["protected"]["skipped"] > 0
+
+
+def test_protected_targets_left_bad_count():
+    # protection only stops the targeting: without sliver removal, the bad tetrahedra
+    # left in the protected balls are still bad and the result is not complete
+    kw, vol = Z.big_surface(30, 6)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300, optimize=False)
+    _plc_check(m, kw, vol)
+    imp = m.report["improvement"]
+    assert imp["protected"]["skipped"] > 0
+    assert not m.complete and imp["still_bad"] > 0
+    assert m.report["exempt"]["tets"] == 0

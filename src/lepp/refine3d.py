@@ -269,8 +269,11 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     would remove or encroach a subface or subsegment, is given up (the kernel's
     ENCROACHED), not split.  small_angles: the input's small angles
     (small_input_angles, below); with min_dihedral, a bad tetrahedron whose smallest
-    dihedral angle is below it at an edge touching an input edge or facet corner of an
-    angle below it is exempt (not a target; report["exempt"]["input_angle_tets"]).
+    dihedral angle is below it at an edge touching an input edge of a dihedral angle
+    below it is exempt (not a target; report["exempt"]["input_angle_tets"]).  Facet
+    angles exempt nothing (``_input_exempt`` says why); about a corner of a small facet
+    angle on a nearly flat surface, bad tetrahedra within their volume bound are no
+    targets (``_protected``: the small-angle cascade), but still count as bad.
     progress: a one-line progress bar on stderr
     (tqdm when installed): vertices and queued targets while improving, then the sliver
     removal passes; it does not change the mesh.  _cavity_cap: the initial cavity
@@ -286,7 +289,13 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     max_per_target insertions or with no insertion possible (they stay bad: not
     complete), "surface_keep": targets given up because keep_surface forbids the point
     they need, "surface_keep_tets": those still there at the end (exempt: not counted in
-    still_bad), "input_angle_tets": bad ones small_angles exempts}, budget_hit, unforced / failed insertions, still_bad, the quality after
+    still_bad), "input_angle_tets": bad ones small_angles exempts}, given_up_why (the
+    give-ups by the kernel's last answer: "tries" max_per_target insertions used up,
+    "failed" no insertion possible (a refused cavity, redirections exhausted),
+    "stalled", "budget"; a target split later by the volume fallback stays counted
+    here), protected {"corners": protected corners, "skipped": bad tetrahedra not
+    taken as targets there, each time one was queued}, budget_hit, unforced / failed
+    insertions, still_bad, the quality after
     the improvement and, with optimize, before and after sliver removal.  With trace:
     arrays vertices, tetrahedra, q_min, min_dihedral, max_dihedral, q_classes and
     dihedral_classes (counts per class, edges Q_EDGES and D_EDGES), phase.
@@ -332,11 +341,11 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
                                        crit["max_vol"])) if crit["max_vol"] > 0 else 64 * len(X)
     imp = _Improver(eng, crit, size, variant, budget, subface_point, max_per_target, trace)
     imp.keep_surface = bool(keep_surface)
+    if len(vbounds) > 2:
+        imp.vbounds = vbounds
     imp.set_input_angles(small_angles)
     own_bar = progress is True
     imp.bar = Progress3() if own_bar else (progress or None)
-    if len(vbounds) > 2:
-        imp.vbounds = vbounds
     if any_crit:
         imp.run()
     t1 = time.perf_counter()
@@ -348,7 +357,8 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     t2 = time.perf_counter()
     if optimize and any_crit:
         from .tet import optimize as O
-        oo = dict(qfloor=crit["min_q"], vmax=crit["max_vol"], boundary=not keep_surface)
+        oo = dict(qfloor=crit["min_q"], vmax=crit["max_vol"], boundary=not keep_surface,
+                  max_vertices=budget)
         if crit["min_dih"] > 0:
             oo["target"] = max(18.0, crit["min_dih"])
         oo.update(optimize_options or {})
@@ -361,6 +371,9 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
                 imp.run()
                 imp.counts(report)
                 opt_report["improved_again"] = n_bad - n_keep
+        # the sliver removal's new vertices (inside the domain) count as interior points
+        report["inserted"] += opt_report["inserted"]
+        report["interior_points"] += opt_report["inserted"]
     if own_bar:
         imp.bar.close()
     report["time_optimize"] = time.perf_counter() - t2
@@ -377,6 +390,9 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
         report["optimize"] = opt_report
     still_bad = n_bad - n_keep
     report["still_bad"] = still_bad
+    report["given_up_why"] = dict(imp.give_up_codes)
+    report["protected"] = {"corners": 0 if imp.protect is None else len(imp.protect[0]),
+                           "skipped": imp.n_protected}
     report["exempt"] = {"given_up": imp.exempt, "surface_keep": len(imp.forbidden),
                         "surface_keep_tets": n_keep, "input_angle_tets": n_input}
     complete = still_bad == 0
@@ -483,29 +499,48 @@ class _Improver:
         self.trace = []
         self.key = np.zeros(1024)
         self.given_up = set()
+        self.give_up_codes = {"tries": 0, "failed": 0, "stalled": 0,
+                             "budget": 0}   # why, per target
         self.forbidden = set()               # given up: surface="keep" forbids the split
         self.keep_surface = False
         self.stats = np.zeros(8, np.int64)   # kernel counters, see report below
         self.vbounds = None                  # volume bound per IN label (regions)
         self.exempt_geom = None              # small input angles (set_input_angles)
         self.n_input_exempt = 0
+        self.protect = None                  # (corner points, radii): small facet angles
+        self.n_protected = 0
         self.bar = None                      # a Progress3, or None
 
     def set_input_angles(self, small):
-        """The small input angles (small_input_angles: segment end points and
-        angles, corner vertices and angles); those below min_dihedral exempt the bad
-        tetrahedra at them."""
+        """The small input angles (small_input_angles): the input edges of a dihedral
+        angle below min_dihedral exempt the bad tetrahedra at them (_input_exempt;
+        facet angles exempt nothing); the corners of a facet angle below min_dihedral
+        whose facets are all within FLAT_TURN degrees of coplanar (and on no such input
+        edge) are protected (_protected), with a volume bound only."""
         d = self.crit["min_dih"]
         if small is None or d <= 0:
             return
+        cor = np.asarray(small["corners"], np.int64)
+        sel = np.asarray(small["corner_angles"], np.float64) < d
+        # corners on an input edge of a small dihedral angle: that rule's (below)
+        sharp = [v for a, b, x in small["dihedral"] if x < d for v in (a, b)]
+        sel &= ~np.isin(cor, np.asarray(sharp, np.int64))
+        vb = self.crit["max_vol"] if self.vbounds is None else \
+            float(np.max(self.vbounds, initial=0.0))
+        sel &= np.asarray(small["corner_turn"], np.float64) < FLAT_TURN
+        if PROTECT > 0 and sel.any() and vb > 0:
+            cv, inv = np.unique(cor[sel], return_inverse=True)
+            rad = np.full(len(cv), np.inf)
+            np.minimum.at(rad, inv, np.asarray(small["corner_segment"])[sel])
+            # at most the edge of a regular tetrahedron of the volume bound
+            h = (6.0 * np.sqrt(2.0) * vb) ** (1.0 / 3.0)
+            self.protect = (self.eng.S.P[cv + FIRST].copy(), PROTECT * np.minimum(rad, h))
         seg = np.asarray(small["segment_points"], np.float64).reshape(-1, 2, 3)
         seg = seg[np.asarray(small["segment_angles"], np.float64) < d]
-        cor = np.asarray(small["corners"], np.int64)
-        cor = cor[np.asarray(small["corner_angles"], np.float64) < d] + FIRST
-        if not len(seg) and not len(cor):
+        if not len(seg):
             return
         AB = seg[:, 1] - seg[:, 0]
-        self.exempt_geom = (seg[:, 0].copy(), AB, (AB ** 2).sum(axis=1), cor)
+        self.exempt_geom = (seg[:, 0].copy(), AB, (AB ** 2).sum(axis=1))
 
     def counts(self, report):
         """The insertion counters into report."""
@@ -518,7 +553,9 @@ class _Improver:
                       volume_fallbacks=int(st[7]))
 
     # ------------------------------------------------------------------ criteria
-    def _bad(self, slots):
+    def _bad(self, slots, targets=True):
+        """The badness key of each slot (-1: good or exempt); targets=False: the
+        protected corners (_protected) do not hide bad tetrahedra (the final count)."""
         eng = self.eng
         n = len(slots)
         if len(self.key) < n:
@@ -560,22 +597,75 @@ class _Improver:
                 self.n_input_exempt = len(ex)
             else:
                 self.n_input_exempt = 0
+        if self.protect is not None and targets:
+            idx = np.flatnonzero(key >= 0)
+            if len(idx):
+                ex = idx[self._protected(slots[idx])]
+                key[ex] = -1.0
+                self.n_protected += len(ex)
         return key
+
+    def _protected(self, slots):
+        """Of the bad slots: those not to be targets because they lie within the ball
+        about a protected corner (set_input_angles: a facet angle below min_dihedral,
+        the facets about the corner within FLAT_TURN degrees of coplanar) -- all four
+        vertices within PROTECT times the shorter of the corner's shortest input segment
+        and the edge of a regular tetrahedron of the volume bound -- and are within
+        their volume bound.  At such a corner the surface about it is nearly a plane
+        and the 2D small-angle cascade happens: a split of one input edge encroaches
+        the next one's subsegment, whose split encroaches the first's nearer the corner
+        (main: spheroid_2400, whose pole fans have 40 corners of 9 degrees and whose
+        first rings have thin quads, spent 57,000 of its 92,000 vertices within 10
+        degrees of its poles, points down to 3e-7 from them, and hit its budget).  Not
+        an exemption: sliver removal still works on them, and one still bad at the end
+        counts (still_bad).  Measured: spheroid_2400 complete at 18.00 degrees with
+        74,425 vertices; PROTECT 0.5 or 1.0, only the poles, or every corner whatever
+        its facets (bumpy_sphere 7.08 -> 5.87) were worse."""
+        C, rad = self.protect
+        eng = self.eng
+        V = eng.S.T.reshape(-1, 4)[slots]
+        X = eng.S.P[V]                                   # (b, 4, 3)
+        inside = np.zeros(len(slots), bool)
+        for c in range(len(C)):
+            inside |= (((X - C[c]) ** 2).sum(axis=2) < rad[c] ** 2).all(axis=1)
+        if inside.any():
+            c = self.crit
+            bound = (np.full(len(slots), c["max_vol"]) if self.vbounds is None
+                     else self.vbounds[eng.B.IN[slots]])
+            i = np.flatnonzero(inside & (bound > 0))
+            if len(i):
+                from .quality import tet_volumes
+                big = tet_volumes(eng.S.P, V[i]) > bound[i]
+                inside[i[big]] = False
+        return inside
 
     def _input_exempt(self, slots):
         """Of the bad slots: those the input forbids to be good (exempt, not targets):
         the smallest dihedral angle below min_dihedral, at an edge with an endpoint on
-        an input edge whose dihedral angle is below min_dihedral, or at an input corner
-        of a facet angle below it (the 3D counterpart of the 2D input_angle rule)."""
+        an input edge whose dihedral angle is below min_dihedral (the 3D counterpart of
+        the 2D input_angle rule: a tetrahedron with that input edge as an edge has a
+        dihedral angle there of at most the domain's).
+
+        A small facet angle exempts nothing: it does not force a small dihedral angle.
+        At a corner v, the dihedral angles of a tetrahedron at its edges through v are
+        the angles of the spherical triangle it cuts from the unit sphere around v, and
+        the domain's dihedral angles at the input edges through v are the angles of the
+        spherical polygon the domain cuts; a facet angle at v is a side of that polygon.
+        A short side with angles at its ends of at least min_dihedral (else the input
+        edge rule above applies) carries a small spherical triangle with all its angles
+        near 60 degrees: a needle tetrahedron along the corner, whose dihedral angles at
+        its far edges are near 90.  Measured: a triangular pyramid with 5-degree apex
+        corners between ridges (dihedral angles above 60) meets 15 to 25 degrees with
+        nothing exempt (tests/test_tet_exempt.py)."""
         from .quality import dihedral_angles, _TE
-        A, AB, L2, corners = self.exempt_geom
+        A, AB, L2 = self.exempt_geom
         P = self.eng.S.P
         V = self.eng.S.T.reshape(-1, 4)[slots].astype(np.int64)
         D = dihedral_angles(P, V)
         e = np.argmin(D, axis=1)
         low = D[np.arange(len(V)), e] < self.crit["min_dih"]
         ends = np.stack([V[np.arange(len(V)), _TE[e, 0]], V[np.arange(len(V)), _TE[e, 1]]], 1)
-        hit = np.isin(ends, corners).any(axis=1)
+        hit = np.zeros(len(V), bool)
         if len(A):
             X = P[ends.reshape(-1)]                          # (2b, 3)
             R = X[:, None, :] - A[None]                      # (2b, k, 3)
@@ -587,7 +677,8 @@ class _Improver:
 
     def push(self, slots):
         slots = np.ascontiguousarray(slots, np.int32)
-        if self.size is None and self.vbounds is None and self.exempt_geom is None:
+        if self.size is None and self.vbounds is None and self.exempt_geom is None and \
+                self.protect is None:
             # badness and push in one kernel call
             if len(self.key) < len(slots):
                 self.key = np.zeros(2 * len(slots))
@@ -612,7 +703,7 @@ class _Improver:
         eng = self.eng
         ns = int(eng.CT[CT_SLOTS])
         slots = np.flatnonzero((eng.S.ALIVE[:ns] == 1) & (eng.B.IN[:ns] != 0))
-        bad = slots[self._bad(slots) >= 0]
+        bad = slots[self._bad(slots, targets=False) >= 0]
         n_input = self.n_input_exempt if self.exempt_geom is not None else 0
         if not self.forbidden:
             return len(bad), 0, n_input
@@ -748,6 +839,7 @@ class _Improver:
                         if used == 0 and n == 0:
                             # no progress possible (cannot happen with OUTT sized above):
                             # give the target up rather than spin
+                            code = -1
                             break
                         continue
                     if code == BUDGET:
@@ -761,6 +853,9 @@ class _Improver:
                         self.forbidden.add(verts)
                     else:
                         self.exempt += 1
+                        why = ("tries" if code == PAUSE else "stalled" if code == -1
+                               else "budget" if code == BUDGET else "failed")
+                        self.give_up_codes[why] += 1
             # the queue is empty (or the budget hit): the given-up targets over their
             # volume bound are split once each at a point inside, and the loop goes on
             split = 0
@@ -778,6 +873,8 @@ class _Improver:
 
 # --------------------------------------------------------------------------- small input angles
 SMALL_ANGLE = 60.0   # input dihedral and facet angles below this are reported
+PROTECT = 1.5        # radius of a protected corner / its shortest input segment
+FLAT_TURN = 30.0     # degrees: a protected corner's facets are this close to coplanar
 
 
 def _turn(e, r0, d):
@@ -951,7 +1048,32 @@ def small_input_angles(plc, P, tets, inside, face_facet):
     dih = _small_dihedrals(np.asarray(P, np.float64), T, FF, len(plc.points))
     fa = _small_facet_angles(plc)
     Pp = np.asarray(P, np.float64)
+    # the shortest input segment at each corner vertex
+    Sg = np.asarray(plc.segments, np.int64).reshape(-1, 2)
+    Ls = np.linalg.norm(Pp[Sg[:, 0]] - Pp[Sg[:, 1]], axis=1) if len(Sg) else np.zeros(0)
+    short = np.full(len(plc.points), np.inf)
+    if len(Sg):
+        np.minimum.at(short, Sg[:, 0], Ls)
+        np.minimum.at(short, Sg[:, 1], Ls)
+    # the largest turn between the normals of two facets at a segment through each
+    # vertex (0: the facets about it are coplanar)
+    turn = np.zeros(len(plc.points))
+    sf = np.asarray(plc.segment_facets, np.int64)
+    if len(Sg):
+        Nrm = np.asarray(plc.normals, np.float64)
+        Nrm = Nrm / np.linalg.norm(Nrm, axis=1)[:, None]
+        key = np.minimum(Sg[:, 0], Sg[:, 1]) * len(plc.points) + np.maximum(Sg[:, 0], Sg[:, 1])
+        o = np.argsort(key, kind="stable")
+        ks = key[o]
+        same = np.flatnonzero(ks[1:] == ks[:-1])
+        i, j = o[same], o[same + 1]
+        c = np.abs(np.einsum("ij,ij->i", Nrm[sf[i]], Nrm[sf[j]]))
+        ang = np.degrees(np.arccos(np.clip(c, 0.0, 1.0)))
+        for w in (Sg[i, 0], Sg[i, 1]):
+            np.maximum.at(turn, w, ang)
     return {"dihedral": dih, "facet": fa,
+            "corner_segment": np.array([short[v] for _, v, _ in fa], np.float64),
+            "corner_turn": np.array([turn[v] for _, v, _ in fa], np.float64),
             "segment_points": np.array([[Pp[a], Pp[b]] for a, b, _ in dih]).reshape(-1, 2, 3),
             "segment_angles": np.array([x for _, _, x in dih], np.float64),
             "corners": np.array([v for _, v, _ in fa], np.int64),
