@@ -126,26 +126,35 @@ def _collect(M, v, W, E):
     """The star of v: (k, closed) with E[0..k-1] the half-edges leaving v counter-
     clockwise and W the link (W[0..k-1] closed, W[k] = W[0]; W[0..k] open, the star then
     runs from the boundary edge v -> w_0 to the boundary edge w_k -> v).  k = -1 when v
-    has more than MAX_DEG triangles."""
+    has more than MAX_DEG triangles.  A closed star starts at VE[v]; one walk
+    counter-clockwise finds it (an open one is walked again from its clockwise end)."""
     V = M.V
     TW = M.TW
     start = M.VE[v]
     if start < 0:
         return -1, False
     e = start
-    closed = True
-    n = 0
-    while True:               # clockwise to the first half-edge (a boundary one, if any)
+    k = 0
+    while True:               # counter-clockwise from VE[v]: the whole star if closed
+        if k >= MAX_DEG:
+            return -1, False
+        E[k] = e
+        W[k] = V[nxt(e)]
+        k += 1
+        g = turn_ccw(TW, e)
+        if g < 0:
+            break
+        if g == start:
+            W[k] = W[0]
+            W[k + 1] = NONE      # the end of the link for the caller
+            return k, True
+        e = g
+    e = start
+    while True:               # open: clockwise to the first (boundary) half-edge
         f = turn_cw(TW, e)
         if f < 0:
-            closed = False
             break
         e = f
-        if e == start:
-            break
-        n += 1
-        if n > MAX_DEG:
-            return -1, False
     first = e
     k = 0
     while True:
@@ -158,12 +167,9 @@ def _collect(M, v, W, E):
         if g < 0:
             W[k] = V[prv(e)]
             break
-        if g == first:
-            W[k] = W[0]
-            break
         e = g
-    W[k + 1] = NONE      # the end of the link for the caller
-    return k, closed
+    W[k + 1] = NONE
+    return k, False
 
 
 @njit(refcount=False)
