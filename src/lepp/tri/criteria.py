@@ -139,10 +139,12 @@ def tri_quality(M, t):
     return s2, lmax, area2, corner
 
 
-@njit(refcount=False)
-def wedge_angle(M, t, k):
-    """Angle (radians) of the domain wedge at corner k of t between constrained edges
-    (the walks around v step with mesh.turn_ccw and turn_cw)."""
+@njit(refcount=False, inline="always")
+def wedge_vectors(M, t, k):
+    """(found, ux, uy, wx, wy): from the vertex v at corner k of t, the vector u to the
+    end of the first constrained edge clockwise and w to the first counter-clockwise
+    (the walks around v step with mesh.turn_ccw and turn_cw); found False when no
+    constrained edge meets v."""
     P, V, TW, C, VE, ALIVE = M
     v = V[3 * t + k]
     start = 3 * t + k
@@ -155,7 +157,7 @@ def wedge_angle(M, t, k):
             break
         e = turn_ccw(TW, e)
         if e == start:
-            return 2.0 * math.pi  # no constrained edge at v
+            return False, 0.0, 0.0, 0.0, 0.0  # no constrained edge at v
     e = start
     while True:
         if C[e] != 0 or TW[e] < 0:
@@ -163,15 +165,46 @@ def wedge_angle(M, t, k):
             break
         e = turn_cw(TW, e)
         if e == start:
-            return 2.0 * math.pi
-    ux = P[x, 0] - P[v, 0]
-    uy = P[x, 1] - P[v, 1]
-    wx = P[y, 0] - P[v, 0]
-    wy = P[y, 1] - P[v, 1]
+            return False, 0.0, 0.0, 0.0, 0.0
+    return (True, P[x, 0] - P[v, 0], P[x, 1] - P[v, 1], P[y, 0] - P[v, 0],
+            P[y, 1] - P[v, 1])
+
+
+@njit(refcount=False, inline="always")
+def vectors_angle(ux, uy, wx, wy):
+    """The angle (radians, in (0, 2 pi]) from u counter-clockwise to w."""
     ang = math.atan2(ux * wy - uy * wx, ux * wx + uy * wy)
     if ang <= 0.0:
         ang += 2.0 * math.pi
     return ang
+
+
+@njit(refcount=False, inline="always")
+def angle_at_least(ux, uy, wx, wy, tan_lim):
+    """True when vectors_angle(ux, uy, wx, wy) >= lim for sure, lim < pi / 2 and
+    tan_lim = tan(lim), without the arctangent: the cross product z = u x w and the dot
+    product d as vectors_angle computes them; z < 0 or z == 0 puts the angle at pi or
+    beyond (atan2 in [-pi, 0], plus 2 pi; atan2(0, d >= 0) = 0, plus 2 pi), d <= 0 with
+    z > 0 at pi / 2 or beyond; with z, d > 0 the angle is atan(z / d), at least lim
+    when z > d tan_lim, which is tested with a margin of 1e-9 (relative) that covers
+    the roundings of tan, atan2 and the product.  False: compute the angle."""
+    z = ux * wy - uy * wx
+    d = ux * wx + uy * wy
+    if not (z > 0.0):
+        return z == z     # not NaN
+    if d <= 0.0:
+        return True
+    return z > d * tan_lim * (1.0 + 1e-9)
+
+
+@njit(refcount=False)
+def wedge_angle(M, t, k):
+    """Angle (radians) of the domain wedge at corner k of t between constrained edges
+    (2 pi when no constrained edge meets its vertex)."""
+    found, ux, uy, wx, wy = wedge_vectors(M, t, k)
+    if not found:
+        return 2.0 * math.pi
+    return vectors_angle(ux, uy, wx, wy)
 
 
 @njit(refcount=False)

@@ -27,7 +27,8 @@ from .topology import split_edge, split_triangle
 from .delaunay import legalize_around, legalize_star, lawson
 from .lepp import choose_point
 from .placement import size_key
-from .criteria import tri_quality, wedge_angle, badness, maybe_bad, EXEMPT_NONE
+from .criteria import (tri_quality, badness, maybe_bad, wedge_vectors, vectors_angle,
+                       angle_at_least, EXEMPT_NONE)
 
 # CT slots
 N_TRI = 0          # triangle slots in use
@@ -500,6 +501,46 @@ def scan_bad(M, K, n_tri, B, out, exempt_out, cause_out):
 
 
 @njit(refcount=False)
+def final_scan(M, K, n_tri, B, out, exempt_out, cause_out):
+    """scan_bad and the smallest angles of quality_summary in one pass (the fused small
+    path, tri/small.py): (bad count, exempt count, s2min, s2min_ok), the slots as
+    scan_bad writes them, s2min the smallest sin^2 of an angle over the alive triangles
+    and s2min_ok over those that are not exempt (1.0 when there is none), from the same
+    tri_quality values as quality_summary and maybe_bad (so min_angle(s2min) is
+    quality_summary's first result, bit for bit)."""
+    ALIVE = M.ALIVE
+    n = 0
+    m = 0
+    smin = 1.0
+    smin_ok = 1.0
+    for t in range(n_tri):
+        if ALIVE[t] == 0:
+            continue
+        s2, lmax, area2, corner = tri_quality(M, t)
+        if s2 < smin:
+            smin = s2
+        ex = EXEMPT_NONE
+        if s2 < B.s2b or lmax / area2 > B.aspb or 0.5 * area2 > K.AMAX[t]:   # maybe_bad
+            bad, key, ex = badness(M, K, t, B)
+            if bad:
+                out[n] = t
+                n += 1
+            if ex != EXEMPT_NONE:
+                exempt_out[m] = t
+                cause_out[m] = ex
+                m += 1
+        if ex == EXEMPT_NONE and s2 < smin_ok:
+            smin_ok = s2
+    return n, m, smin, smin_ok
+
+
+@njit(refcount=False, inline="always")
+def min_angle(s2min):
+    """quality_summary's smallest angle (degrees) from the smallest sin^2."""
+    return math.degrees(math.asin(math.sqrt(min(1.0, max(0.0, s2min)))))
+
+
+@njit(refcount=False)
 def round_points(M, APEX, bad, nbad, centroid, keep, RP):
     """All-triangles variant (paper sec. 7), first half of a round: the LEPP point of
     every bad triangle, remembered by the vertices of its edge (slots change), into the
@@ -644,11 +685,16 @@ def find_apexes(M, n_tri, shell_rad, small_rad, APEX):
     walk stops at once.  Every wedge has exactly one such corner, and every corner of a
     wedge gives the same two bounding edges (the same atan2 of the same numbers), so
     APEX is what measuring every corner gave, for about a third of the walks and
-    arctangents (the largest part of this pass on small inputs)."""
+    arctangents (the largest part of this pass on small inputs).  A wedge that is
+    surely at least max(shell_rad, small_rad) wide (criteria.angle_at_least: most of
+    them, 180 degrees along a segment) needs no arctangent at all; the others are
+    measured as criteria.wedge_angle measures them, so APEX is the same."""
     V = M.V
     TW = M.TW
     C = M.C
     ALIVE = M.ALIVE
+    lim = max(shell_rad, small_rad)
+    tan_lim = math.tan(lim) if lim < 1.5 else -1.0   # -1: always measure
     onseg = np.zeros(APEX.shape[0], np.bool_)
     for e in range(3 * n_tri):
         if ALIVE[e // 3] != 0 and (C[e] != 0 or TW[e] < 0):
@@ -661,7 +707,10 @@ def find_apexes(M, n_tri, shell_rad, small_rad, APEX):
             v = V[3 * t + k]
             e = 3 * t + k
             if onseg[v] and APEX[v] != 2 and (C[e] != 0 or TW[e] < 0):
-                w = wedge_angle(M, t, k)
+                found, ux, uy, wx, wy = wedge_vectors(M, t, k)
+                if not found or (tan_lim >= 0.0 and angle_at_least(ux, uy, wx, wy, tan_lim)):
+                    continue                        # 2 pi, or surely not below lim
+                w = vectors_angle(ux, uy, wx, wy)
                 if w < small_rad:
                     APEX[v] = 2
                 elif w < shell_rad:

@@ -735,22 +735,18 @@ def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, ke
     out = np.empty(n_tri, np.int32)
     exo = np.empty(n_tri, np.int32)
     cause = np.empty(n_tri, np.int8)
-    nbad, nex = K.scan_bad(M, Km, n_tri, B, out, exo, cause)
-    amin = K.quality_summary(M, n_tri, e_deg)[0]
-    amin_ok = amin
-    alive_ids = np.empty(n_tri, np.int64)
-    c = -1
-    for t in range(n_tri):
-        if ALIVE[t] != 0:
-            c += 1
-        alive_ids[t] = c
-    if nex:
-        keep_alive = np.empty(n_tri, np.uint8)
+    # refine2d: scan_bad and quality_summary (with and without the exempt triangles),
+    # here in one pass (refine.final_scan: the same numbers)
+    nbad, nex, s2min, s2min_ok = K.final_scan(M, Km, n_tri, B, out, exo, cause)
+    amin = K.min_angle(s2min)
+    amin_ok = K.min_angle(s2min_ok) if nex else amin
+    alive_ids = np.empty(n_tri if nbad or nex else 0, np.int64)
+    if nbad or nex:
+        c = -1
         for t in range(n_tri):
-            keep_alive[t] = ALIVE[t]
-        for j in range(nex):
-            keep_alive[exo[j]] = 0
-        amin_ok = K.quality_summary(Mesh(P, V, TW, C, VE, keep_alive), n_tri, e_deg)[0]
+            if ALIVE[t] != 0:
+                c += 1
+            alive_ids[t] = c
     nb_out = min(nbad, 1000)
     bad = np.empty(nb_out, np.int64)
     for j in range(nb_out):

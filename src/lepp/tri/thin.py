@@ -63,6 +63,7 @@ import numpy as np
 from .._jit import njit
 from .._codes import NONE
 from ..predicates import orient2d, incircle
+from ..predicates._expansion import ICCERRBOUND_A
 from .mesh import nxt, prv, turn_ccw, turn_cw
 from .criteria import badness, maybe_bad, EXEMPT_NONE, EXEMPT_INPUT_ANGLE
 
@@ -223,6 +224,37 @@ def _hopeless(P, APEX, a, b, c, B, amax):
     return s2 < B.s2b or lmax / area2 > B.aspb
 
 
+@njit(refcount=False, inline="always")
+def _incircle(ax, ay, bx, by, cx, cy, dx, dy):
+    """predicates.incircle, the same value, with its first stage (the float determinant
+    and its error bound, the same expressions) inlined into the ear loops: most of
+    their tests end there, and the call to the whole predicate is then saved."""
+    adx = ax - dx
+    bdx = bx - dx
+    cdx = cx - dx
+    ady = ay - dy
+    bdy = by - dy
+    cdy = cy - dy
+    bdxcdy = bdx * cdy
+    cdxbdy = cdx * bdy
+    alift = adx * adx + ady * ady
+    cdxady = cdx * ady
+    adxcdy = adx * cdy
+    blift = bdx * bdx + bdy * bdy
+    adxbdy = adx * bdy
+    bdxady = bdx * ady
+    clift = cdx * cdx + cdy * cdy
+    det = (alift * (bdxcdy - cdxbdy)
+           + blift * (cdxady - adxcdy)
+           + clift * (adxbdy - bdxady))
+    permanent = ((abs(bdxcdy) + abs(cdxbdy)) * alift
+                 + (abs(cdxady) + abs(adxcdy)) * blift
+                 + (abs(adxbdy) + abs(bdxady)) * clift)
+    if not (abs(det) <= ICCERRBOUND_A * permanent):
+        return det
+    return incircle(ax, ay, bx, by, cx, cy, dx, dy)
+
+
 @njit(refcount=False)
 def _clip(P, S, o, m, r0, APEX, B, amax):
     """Delaunay ears of the polygon S.Q[o .. o + m - 1] into S.NT / S.NS from triangle r0
@@ -258,8 +290,8 @@ def _clip(P, S, o, m, r0, APEX, B, amax):
                 d = Q[o + j]
                 if d == a or d == b or d == c:
                     continue
-                if not (incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
-                                 P[d, 0], P[d, 1]) < 0.0):
+                if not (_incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
+                                  P[d, 0], P[d, 1]) < 0.0):
                     ok = False     # inside, or on the circle (see _outer_delaunay)
                     break
             if ok:
@@ -331,8 +363,8 @@ def _outer_delaunay(M, S, o, m, r0):
             b = NT[3 * r + 1]
             c = NT[3 * r + 2]
             d = V[prv(h)]
-            if not (incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
-                             P[d, 0], P[d, 1]) < 0.0):
+            if not (_incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
+                              P[d, 0], P[d, 1]) < 0.0):
                 return False
     return True
 
