@@ -54,6 +54,8 @@ from .recover import insert_segments, N_ST, ST_FROM, ST_LAWSON
 from .carve import flood, outer_triangles, finish_carving, compact
 from . import refine as K
 from . import thin
+from .thin import incircle_inline
+from .mesh import nxt, prv
 
 FALLBACK = 1          # the general path must run (it reports, repairs or raises)
 MAX_SMALL = 256       # vertices and segments at most (mesh2d._small_path)
@@ -719,17 +721,22 @@ def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, ke
             n_v = thin.compact_vertices(M, Km, n_v0, n_v, n_tri, np.empty(n_v, np.int32))
             CT[K.N_V] = n_v
             CT[K.N_ALIVE] -= lost
-    # refine2d._legalize_all: the closing constrained Lawson sweep
-    lst = np.empty(3 * n_tri + 16, np.int32)
-    code, nls, flips = legalize_all(M, n_tri, lst)
-    total = flips
-    while code == FULL:
-        lst = _grow1(lst, 2 * lst.shape[0], 0)
-        if nls == 0:
-            code, nls, flips = legalize_all(M, n_tri, lst)
-        else:
-            code, nls, flips = lawson(M, lst, nls, LAWSON_STAR)
-        total += flips
+    # refine2d._legalize_all: the closing constrained Lawson sweep, which normally has
+    # nothing to flip: it runs only if an edge it would take fails the in-circle test
+    # (_needs_sweep; the same test, so the mesh and final_flips are what it gives)
+    code = OK
+    total = 0
+    if _needs_sweep(M, n_tri):
+        lst = np.empty(3 * n_tri + 16, np.int32)
+        code, nls, flips = legalize_all(M, n_tri, lst)
+        total = flips
+        while code == FULL:
+            lst = _grow1(lst, 2 * lst.shape[0], 0)
+            if nls == 0:
+                code, nls, flips = legalize_all(M, n_tri, lst)
+            else:
+                code, nls, flips = lawson(M, lst, nls, LAWSON_STAR)
+            total += flips
     if code != OK or count_inverted(M, n_tri):
         return nothing
     out = np.empty(n_tri, np.int32)
@@ -769,6 +776,27 @@ def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, ke
         return nothing
     return (OK, pts, tri, nbr, segs, segm, unused, stats, amin, amin_ok, bad, ex_ids,
             ex_cause)
+
+
+@njit(refcount=False)
+def _needs_sweep(M, n_tri):
+    """Whether delaunay.legalize_all(M, n_tri, ...) would flip anything: some free
+    interior edge of the alive triangles (each once, as it stacks them) whose opposite
+    vertex lies strictly inside the circle of its triangle (lawson's flip test, the
+    same exact sign: thin.incircle_inline)."""
+    P, V, TW, C, VE, ALIVE = M
+    for e in range(3 * n_tri):
+        f = TW[e]
+        if f < e or C[e] != 0 or ALIVE[e // 3] == 0:
+            continue
+        a = V[e]
+        b = V[nxt(e)]
+        c = V[prv(e)]
+        d = V[prv(f)]
+        if incircle_inline(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
+                           P[d, 0], P[d, 1]) > 0.0:
+            return True
+    return False
 
 
 @njit

@@ -225,10 +225,11 @@ def _hopeless(P, APEX, a, b, c, B, amax):
 
 
 @njit(refcount=False, inline="always")
-def _incircle(ax, ay, bx, by, cx, cy, dx, dy):
+def incircle_inline(ax, ay, bx, by, cx, cy, dx, dy):
     """predicates.incircle, the same value, with its first stage (the float determinant
     and its error bound, the same expressions) inlined into the ear loops: most of
-    their tests end there, and the call to the whole predicate is then saved."""
+    their tests end there, and the call to the whole predicate is then saved (also
+    small.small_refine's test before the closing Lawson sweep)."""
     adx = ax - dx
     bdx = bx - dx
     cdx = cx - dx
@@ -290,8 +291,8 @@ def _clip(P, S, o, m, r0, APEX, B, amax):
                 d = Q[o + j]
                 if d == a or d == b or d == c:
                     continue
-                if not (_incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
-                                  P[d, 0], P[d, 1]) < 0.0):
+                if not (incircle_inline(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0],
+                                        P[c, 1], P[d, 0], P[d, 1]) < 0.0):
                     ok = False     # inside, or on the circle (see _outer_delaunay)
                     break
             if ok:
@@ -363,8 +364,8 @@ def _outer_delaunay(M, S, o, m, r0):
             b = NT[3 * r + 1]
             c = NT[3 * r + 2]
             d = V[prv(h)]
-            if not (_incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
-                              P[d, 0], P[d, 1]) < 0.0):
+            if not (incircle_inline(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
+                                    P[d, 0], P[d, 1]) < 0.0):
                 return False
     return True
 
