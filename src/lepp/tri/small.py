@@ -24,8 +24,9 @@ compiled again into the refinement's entry)
       insert_segments (hull edges, then the segments), count_inverted
       carving (outer_triangles, flood, hole seeds, finish_carving)
       [refinement: start_refinement's arrays, the area bound, find_apexes, presizing,
-       fill_queue, refine_kernel (growing its buffers in place on FULL), the final
-       Lawson pass, scan_bad, quality_summary]
+       fill_queue, refine_kernel (growing its buffers in place on FULL), the cleanup,
+       the final Lawson pass (only if an edge needs it: _needs_sweep), scan_bad and
+       quality_summary (in one pass: refine.final_scan)]
       compact, points back in input units, vertices outside the domain
 
 Only the clean case is covered: anything the general drivers would report or repair
