@@ -25,8 +25,9 @@ compiled again into the refinement's entry)
         of crossings.segment_crossings (by a sweep); count_inverted
       carving (outer_triangles, flood, hole seeds, finish_carving)
       [refinement: start_refinement's arrays, the area bound, find_apexes, presizing,
-       fill_queue, refine_kernel (growing its buffers in place on FULL), the final
-       Lawson pass, scan_bad, quality_summary]
+       fill_queue, refine_kernel (growing its buffers in place on FULL), the cleanup,
+       the final Lawson pass (only if an edge needs it: _needs_sweep), scan_bad and
+       quality_summary (in one pass: refine.final_scan)]
       compact, points back in input units, vertices outside the domain
 
 Only the clean case is covered: anything the general drivers would report or repair
@@ -56,6 +57,8 @@ from .recover import insert_segments, N_ST, ST_FROM, ST_LAWSON, ST_WALKED
 from .carve import flood, outer_triangles, finish_carving, compact
 from . import refine as K
 from . import thin
+from .thin import incircle_inline
+from .mesh import nxt, prv
 
 FALLBACK = 1          # the general path must run (it reports, repairs or raises)
 MAX_SMALL = 256       # vertices and segments at most (mesh2d._small_path)
@@ -757,38 +760,39 @@ def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, ke
             n_v = thin.compact_vertices(M, Km, n_v0, n_v, n_tri, np.empty(n_v, np.int32))
             CT[K.N_V] = n_v
             CT[K.N_ALIVE] -= lost
-    # refine2d._legalize_all: the closing constrained Lawson sweep
-    lst = np.empty(3 * n_tri + 16, np.int32)
-    code, nls, flips = legalize_all(M, n_tri, lst)
-    total = flips
-    while code == FULL:
-        lst = _grow1(lst, 2 * lst.shape[0], 0)
-        if nls == 0:
-            code, nls, flips = legalize_all(M, n_tri, lst)
-        else:
-            code, nls, flips = lawson(M, lst, nls, LAWSON_STAR)
-        total += flips
+    # refine2d._legalize_all: the closing constrained Lawson sweep, which normally has
+    # nothing to flip: it runs only if an edge it would take fails the in-circle test
+    # (_needs_sweep; the same test, so the mesh and final_flips are what it gives)
+    code = OK
+    total = 0
+    if _needs_sweep(M, n_tri):
+        lst = np.empty(3 * n_tri + 16, np.int32)
+        code, nls, flips = legalize_all(M, n_tri, lst)
+        total = flips
+        while code == FULL:
+            lst = _grow1(lst, 2 * lst.shape[0], 0)
+            if nls == 0:
+                code, nls, flips = legalize_all(M, n_tri, lst)
+            else:
+                code, nls, flips = lawson(M, lst, nls, LAWSON_STAR)
+            total += flips
     if code != OK or count_inverted(M, n_tri):
         return nothing
     out = np.empty(n_tri, np.int32)
     exo = np.empty(n_tri, np.int32)
     cause = np.empty(n_tri, np.int8)
-    nbad, nex = K.scan_bad(M, Km, n_tri, B, out, exo, cause)
-    amin = K.quality_summary(M, n_tri, e_deg)[0]
-    amin_ok = amin
-    alive_ids = np.empty(n_tri, np.int64)
-    c = -1
-    for t in range(n_tri):
-        if ALIVE[t] != 0:
-            c += 1
-        alive_ids[t] = c
-    if nex:
-        keep_alive = np.empty(n_tri, np.uint8)
+    # refine2d: scan_bad and quality_summary (with and without the exempt triangles),
+    # here in one pass (refine.final_scan: the same numbers)
+    nbad, nex, s2min, s2min_ok = K.final_scan(M, Km, n_tri, B, out, exo, cause)
+    amin = K.min_angle(s2min)
+    amin_ok = K.min_angle(s2min_ok) if nex else amin
+    alive_ids = np.empty(n_tri if nbad or nex else 0, np.int64)
+    if nbad or nex:
+        c = -1
         for t in range(n_tri):
-            keep_alive[t] = ALIVE[t]
-        for j in range(nex):
-            keep_alive[exo[j]] = 0
-        amin_ok = K.quality_summary(Mesh(P, V, TW, C, VE, keep_alive), n_tri, e_deg)[0]
+            if ALIVE[t] != 0:
+                c += 1
+            alive_ids[t] = c
     nb_out = min(nbad, 1000)
     bad = np.empty(nb_out, np.int64)
     for j in range(nb_out):
@@ -811,6 +815,27 @@ def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, ke
         return nothing
     return (OK, pts, tri, nbr, segs, segm, unused, stats, amin, amin_ok, bad, ex_ids,
             ex_cause)
+
+
+@njit(refcount=False)
+def _needs_sweep(M, n_tri):
+    """Whether delaunay.legalize_all(M, n_tri, ...) would flip anything: some free
+    interior edge of the alive triangles (each once, as it stacks them) whose opposite
+    vertex lies strictly inside the circle of its triangle (lawson's flip test, the
+    same exact sign: thin.incircle_inline)."""
+    P, V, TW, C, VE, ALIVE = M
+    for e in range(3 * n_tri):
+        f = TW[e]
+        if f < e or C[e] != 0 or ALIVE[e // 3] == 0:
+            continue
+        a = V[e]
+        b = V[nxt(e)]
+        c = V[prv(e)]
+        d = V[prv(f)]
+        if incircle_inline(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
+                           P[d, 0], P[d, 1]) > 0.0:
+            return True
+    return False
 
 
 @njit

@@ -63,6 +63,7 @@ import numpy as np
 from .._jit import njit
 from .._codes import NONE
 from ..predicates import orient2d, incircle
+from ..predicates._expansion import ICCERRBOUND_A
 from .mesh import nxt, prv, turn_ccw, turn_cw
 from .criteria import badness, maybe_bad, EXEMPT_NONE, EXEMPT_INPUT_ANGLE
 
@@ -126,26 +127,35 @@ def _collect(M, v, W, E):
     """The star of v: (k, closed) with E[0..k-1] the half-edges leaving v counter-
     clockwise and W the link (W[0..k-1] closed, W[k] = W[0]; W[0..k] open, the star then
     runs from the boundary edge v -> w_0 to the boundary edge w_k -> v).  k = -1 when v
-    has more than MAX_DEG triangles."""
+    has more than MAX_DEG triangles.  A closed star starts at VE[v]; one walk
+    counter-clockwise finds it (an open one is walked again from its clockwise end)."""
     V = M.V
     TW = M.TW
     start = M.VE[v]
     if start < 0:
         return -1, False
     e = start
-    closed = True
-    n = 0
-    while True:               # clockwise to the first half-edge (a boundary one, if any)
+    k = 0
+    while True:               # counter-clockwise from VE[v]: the whole star if closed
+        if k >= MAX_DEG:
+            return -1, False
+        E[k] = e
+        W[k] = V[nxt(e)]
+        k += 1
+        g = turn_ccw(TW, e)
+        if g < 0:
+            break
+        if g == start:
+            W[k] = W[0]
+            W[k + 1] = NONE      # the end of the link for the caller
+            return k, True
+        e = g
+    e = start
+    while True:               # open: clockwise to the first (boundary) half-edge
         f = turn_cw(TW, e)
         if f < 0:
-            closed = False
             break
         e = f
-        if e == start:
-            break
-        n += 1
-        if n > MAX_DEG:
-            return -1, False
     first = e
     k = 0
     while True:
@@ -158,12 +168,9 @@ def _collect(M, v, W, E):
         if g < 0:
             W[k] = V[prv(e)]
             break
-        if g == first:
-            W[k] = W[0]
-            break
         e = g
-    W[k + 1] = NONE      # the end of the link for the caller
-    return k, closed
+    W[k + 1] = NONE
+    return k, False
 
 
 @njit(refcount=False)
@@ -217,6 +224,38 @@ def _hopeless(P, APEX, a, b, c, B, amax):
     return s2 < B.s2b or lmax / area2 > B.aspb
 
 
+@njit(refcount=False, inline="always")
+def incircle_inline(ax, ay, bx, by, cx, cy, dx, dy):
+    """predicates.incircle, the same value, with its first stage (the float determinant
+    and its error bound, the same expressions) inlined into the ear loops: most of
+    their tests end there, and the call to the whole predicate is then saved (also
+    small.small_refine's test before the closing Lawson sweep)."""
+    adx = ax - dx
+    bdx = bx - dx
+    cdx = cx - dx
+    ady = ay - dy
+    bdy = by - dy
+    cdy = cy - dy
+    bdxcdy = bdx * cdy
+    cdxbdy = cdx * bdy
+    alift = adx * adx + ady * ady
+    cdxady = cdx * ady
+    adxcdy = adx * cdy
+    blift = bdx * bdx + bdy * bdy
+    adxbdy = adx * bdy
+    bdxady = bdx * ady
+    clift = cdx * cdx + cdy * cdy
+    det = (alift * (bdxcdy - cdxbdy)
+           + blift * (cdxady - adxcdy)
+           + clift * (adxbdy - bdxady))
+    permanent = ((abs(bdxcdy) + abs(cdxbdy)) * alift
+                 + (abs(cdxady) + abs(adxcdy)) * blift
+                 + (abs(adxbdy) + abs(bdxady)) * clift)
+    if not (abs(det) <= ICCERRBOUND_A * permanent):
+        return det
+    return incircle(ax, ay, bx, by, cx, cy, dx, dy)
+
+
 @njit(refcount=False)
 def _clip(P, S, o, m, r0, APEX, B, amax):
     """Delaunay ears of the polygon S.Q[o .. o + m - 1] into S.NT / S.NS from triangle r0
@@ -252,8 +291,8 @@ def _clip(P, S, o, m, r0, APEX, B, amax):
                 d = Q[o + j]
                 if d == a or d == b or d == c:
                     continue
-                if not (incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
-                                 P[d, 0], P[d, 1]) < 0.0):
+                if not (incircle_inline(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0],
+                                        P[c, 1], P[d, 0], P[d, 1]) < 0.0):
                     ok = False     # inside, or on the circle (see _outer_delaunay)
                     break
             if ok:
@@ -325,8 +364,8 @@ def _outer_delaunay(M, S, o, m, r0):
             b = NT[3 * r + 1]
             c = NT[3 * r + 2]
             d = V[prv(h)]
-            if not (incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
-                             P[d, 0], P[d, 1]) < 0.0):
+            if not (incircle_inline(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
+                                    P[d, 0], P[d, 1]) < 0.0):
                 return False
     return True
 
