@@ -35,12 +35,9 @@ def test_rotated_lblock_no_subface_cycle():
     imp = m.report["improvement"]
     # measured 10.73 (3.96 before the change)
     assert md >= 10.0
-    # measured 45 chains of 32 redirections (96 before), 187 targets given up (316);
-    # with one metric per facet (tests/test_tet_facet_metric.py) 43 chains and 368
-    # targets given up, but the result is complete at 18.00 degrees with 2,289
-    # vertices (2,879 before)
+    # measured 45 chains of 32 redirections (96 before), 187 targets given up (316)
     assert imp["redirections_exhausted"] <= 60
-    assert imp["exempt"]["given_up"] <= 400
+    assert imp["exempt"]["given_up"] <= 220
     assert not imp["budget_hit"]
 
 

@@ -92,11 +92,7 @@ class Engine3:
         self.W = new_work(cap, cavity_cap, 10)
         self.CT = np.zeros(CT_SIZE, np.int64)
         self.CT[CT_SLOTS] = m
-        # one metric per facet (improve.facet_frames): the frame of its plane, in which
-        # a facet point's 2D cavity is grown and a subface's circumcentre is computed
-        fo = np.asarray(facet_of, np.int64)
-        self.B = K.new_boundary(cap, cavity_cap, K.facet_frames(
-            X, subfaces, fo, int(fo.max()) + 1 if len(fo) else 1))
+        self.B = K.new_boundary(cap, cavity_cap)
         # IN: 0 outside, else 1 + the tetrahedron's volume class (improve_tets); a new
         # tetrahedron copies IN from the cavity tetrahedron it replaces, so the class
         # follows the region (cavities cross no subface but those they split)

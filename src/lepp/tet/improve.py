@@ -71,10 +71,6 @@ class BoundaryState(NamedTuple):
     AL2   int32 (16)        facets around an edge (scratch)
     ENC   int32 (8)         what was encroached (see the module docstring)
     CC    float64 (3)       a circumcentre (scratch)
-    FR    float64 (f, 13)   per facet, the frame of its plane (facet_frames): origin o,
-                            orthonormal in-plane axes u, v, unit normal n, and 1.0 in
-                            column 12 for an axis-parallel facet (its frame is the axis
-                            projection: the old kernels run unchanged there)
     """
     IN: np.ndarray
     FM: np.ndarray
@@ -89,88 +85,16 @@ class BoundaryState(NamedTuple):
     AL2: np.ndarray
     ENC: np.ndarray
     CC: np.ndarray
-    FR: np.ndarray
 
 
-def new_boundary(t_cap, cav_cap, FR=None):
-    if FR is None:
-        FR = np.zeros((1, 13), np.float64)
+def new_boundary(t_cap, cav_cap):
     return BoundaryState(IN=np.zeros(t_cap, np.uint8), FM=np.zeros(4 * t_cap, np.int32),
                          VIS=np.zeros(t_cap, np.int32), STK=np.zeros(1 << 16, np.int32),
                          RING=np.zeros(1024, np.int32), OWN=np.zeros(cav_cap, np.uint8),
                          BM=np.zeros(cav_cap, np.int32), NEWT=np.zeros(cav_cap, np.int32),
                          RX=np.zeros(3 * 8 * cav_cap, np.int32), AL=np.zeros(16, np.int32),
                          AL2=np.zeros(16, np.int32), ENC=np.zeros(8, np.int32),
-                         CC=np.zeros(3, np.float64),
-                         FR=np.ascontiguousarray(FR, np.float64))
-
-
-def facet_frames(X, subfaces, facet_of, n_facets):
-    """The frame of each facet's plane, float64 (n_facets, 13) for BoundaryState.FR:
-    origin o (a vertex of the facet), unit in-plane axes u, v, unit normal n = u x v,
-    and column 12 = 1.0 where every vertex of the facet has one coordinate exactly
-    equal (an axis-parallel facet).  n is the sum of the subfaces' normals, each turned
-    to agree with the largest one.  With k the largest axis of n and (i, j) the two
-    others in orient_proj's order, u is e_i made perpendicular to n: on an
-    axis-parallel facet n = +-e_k, u = e_i and v = +-e_j exactly, the axis projection;
-    on a tilted one the frame is a rotation of the plane, so its circles are the
-    facet's true circles (the axis projection is an affine map there, not a
-    similarity)."""
-    X = np.asarray(X, np.float64)
-    F = np.asarray(subfaces, np.int64).reshape(-1, 3)
-    fo = np.asarray(facet_of, np.int64)
-    FR = np.zeros((max(int(n_facets), 1), 13), np.float64)
-    FR[:, 12] = 1.0
-    FR[:, 3] = 1.0
-    FR[:, 7] = 1.0
-    FR[:, 11] = 1.0
-    if len(F) == 0:
-        return FR
-    N = np.cross(X[F[:, 1]] - X[F[:, 0]], X[F[:, 2]] - X[F[:, 0]])
-    a2 = np.einsum("ij,ij->i", N, N)
-    order = np.lexsort((-a2, fo))            # by facet, the largest subface first
-    fs = fo[order]
-    first = order[np.r_[True, fs[1:] != fs[:-1]]]
-    ref = np.zeros((len(FR), 3))
-    ref[fo[first]] = N[first]
-    sgn = np.where(np.einsum("ij,ij->i", N, ref[fo]) < 0.0, -1.0, 1.0)
-    n = np.zeros((len(FR), 3))
-    np.add.at(n, fo, N * sgn[:, None])
-    lo = np.full((len(FR), 3), np.inf)
-    hi = np.full((len(FR), 3), -np.inf)
-    V = X[F]                                  # (s, 3 vertices, 3)
-    np.minimum.at(lo, fo, V.min(axis=1))
-    np.maximum.at(hi, fo, V.max(axis=1))
-    flat = lo == hi                           # one coordinate exactly equal
-    has = np.zeros(len(FR), bool)
-    has[fo] = True
-    for m in np.flatnonzero(has):
-        nm = n[m]
-        if flat[m].any():
-            k = int(np.argmax(flat[m]))
-            nm = np.zeros(3)
-            nm[k] = 1.0 if n[m, k] >= 0.0 else -1.0
-            par = 1.0
-        else:
-            ln = np.linalg.norm(nm)
-            if not ln > 0.0:
-                continue                      # degenerate subfaces only: the default
-            nm = nm / ln
-            k = int(np.argmax(np.abs(nm)))
-            par = 0.0
-        i = 1 if k == 0 else 0
-        j = 1 if k == 2 else 2
-        u = -nm[i] * nm
-        u[i] += 1.0
-        u /= np.linalg.norm(u)
-        v = np.cross(nm, u)
-        v /= np.linalg.norm(v)
-        FR[m, 0:3] = X[F[fo == m][0, 0]]
-        FR[m, 3:6] = u
-        FR[m, 6:9] = v
-        FR[m, 9:12] = nm
-        FR[m, 12] = par
-    return FR
+                         CC=np.zeros(3, np.float64))
 
 
 # --------------------------------------------------------------------------- geometry
@@ -376,37 +300,16 @@ def _unmark_cav(MK, CAV, ncav):
 # --------------------------------------------------------------------------- exact facet cavity
 # A boundary point (kinds FACET, SEGMENT) is rounded off its facet or edge, so its
 # cavity is decided combinatorially instead of by the floating diametral tests: the 2D
-# cavity C2 in each facet around p grows by the exact incircle test in the facet's own
-# metric (in_circle_facet), the 3D cavity holds the tetrahedra on both sides of C2 (and,
-# on a tilted facet, those around the edges inside C2) and grows by the conflict test
+# cavity C2 in each facet around p grows by the exact incircle test in the facet's
+# projection (the coordinate of the facet normal's dominant axis dropped: the projected
+# coordinates are the floats themselves, so orient2d / incircle on them are exact), the
+# 3D cavity holds the tetrahedra on both sides of C2 and grows by the conflict test
 # without ever crossing a subface, and a cavity that would give a new tetrahedron without
 # positive volume (exact orient3d) or a new tetrahedron on a subface of p's own facet is
 # shrunk, never refused, until it is star-shaped from p; only when a tetrahedron p must
 # be in (around the edge p splits, or of the subface p is put in) has to go is the point
 # refused (DEGENERATE).  C2 entries, in B.RX while the cavity is decided (4 ints each):
 # face index (one side), facet id, projection axis, flags (1: in C2, 2: required).
-#
-# Which test is in which geometry, and what it must agree with:
-# - metric tests, one metric per facet, its frame (B.FR, facet_frames: an orthonormal
-#   frame of the facet's plane, the same rounded 2D coordinates for every test): the
-#   growth of C2 (in_circle_facet) and the circumcentre a subface is split at (_place,
-#   facet_circumcenter).  They must agree with each other, or the new point leaves
-#   subfaces of its facet whose circle holds it (the facet stops being Delaunay, and
-#   later circumcentres land next to existing vertices: tiny edges).  They agree, up to
-#   rounding, with the 3D conflict test too (a sphere through a subface meets its plane
-#   in the subface's true circle); where rounding makes the two disagree (cocircular
-#   subfaces) the subface joins C2 (on_circle_facet) instead of the cavity shrinking.
-#   On an axis-parallel facet the frame is the axis projection: the exact tests there
-#   are the ones used before, and tri_circumcenter is kept (the meshes are unchanged).
-#   The projection along an axis is an affine map of a tilted plane, not a similarity,
-#   so its circles are not the facet's: it is no longer used for circles.
-# - orientation tests, affine-invariant, exact on the coordinates themselves so that
-#   they agree with the 3D mesh (orient3d): the star-shapedness of C2 from p and "p
-#   strictly inside the subface" (orient_proj / in_triangle_proj, along the subface
-#   normal's largest axis), and the positivity of the new tetrahedra (vol6).
-# - the diametral tests of encroachment (in_diametral_ball, in_diametral_sphere) are
-#   float tests in 3D: a ball meets the plane in the true diametral circle, the one the
-#   frame measures, so they are consistent with the frame up to rounding.
 C2_ALIVE = 1
 C2_REQ = 2
 # W.MK values while the exact cavity is decided
@@ -470,109 +373,6 @@ def in_triangle_proj(P, ax, a, b, c, d):
 
 
 @njit(refcount=False, inline="always")
-def frame_xy(P, FR, m, a):
-    """Vertex a in the frame of facet m: ((a - o) . u, (a - o) . v), rounded.  Every
-    test of facet m's metric takes these same rounded coordinates, so exact predicates
-    on them are one consistent geometry (a rotation of the facet's plane, up to the
-    rounding of the coordinates)."""
-    dx = P[a, 0] - FR[m, 0]
-    dy = P[a, 1] - FR[m, 1]
-    dz = P[a, 2] - FR[m, 2]
-    return (dx * FR[m, 3] + dy * FR[m, 4] + dz * FR[m, 5],
-            dx * FR[m, 6] + dy * FR[m, 7] + dz * FR[m, 8])
-
-
-@njit(refcount=False)
-def in_circle_facet(P, FR, m, ax, a, b, c, d):
-    """d strictly inside the circle through a, b, c (any orientation) in facet m's
-    metric: exact incircle on the frame coordinates (frame_xy); on an axis-parallel
-    facet in_circle_proj along ax (the same coordinates, the same answer as before)."""
-    if FR[m, 12] != 0.0:
-        return in_circle_proj(P, ax, a, b, c, d)
-    ax_, ay_ = frame_xy(P, FR, m, a)
-    bx_, by_ = frame_xy(P, FR, m, b)
-    cx_, cy_ = frame_xy(P, FR, m, c)
-    dx_, dy_ = frame_xy(P, FR, m, d)
-    o = orient2d(ax_, ay_, bx_, by_, cx_, cy_)
-    s = incircle(ax_, ay_, bx_, by_, cx_, cy_, dx_, dy_)
-    return (o > 0.0 and s > 0.0) or (o < 0.0 and s < 0.0)
-
-
-@njit(refcount=False)
-def on_circle_facet(P, FR, m, a, b, c, d):
-    """d inside the circle through a, b, c in facet m's frame, or outside it by less
-    than 1e-9 of its radius (float): cocircular within rounding."""
-    ax_, ay_ = frame_xy(P, FR, m, a)
-    bx_, by_ = frame_xy(P, FR, m, b)
-    cx_, cy_ = frame_xy(P, FR, m, c)
-    dx_, dy_ = frame_xy(P, FR, m, d)
-    ux = bx_ - ax_
-    uy = by_ - ay_
-    vx = cx_ - ax_
-    vy = cy_ - ay_
-    den = 2.0 * (ux * vy - uy * vx)
-    if not abs(den) > 0.0:
-        return False
-    u2 = ux * ux + uy * uy
-    v2 = vx * vx + vy * vy
-    x = (vy * u2 - uy * v2) / den
-    y = (ux * v2 - vx * u2) / den
-    r2 = x * x + y * y
-    ex = dx_ - ax_ - x
-    ey = dy_ - ay_ - y
-    return ex * ex + ey * ey <= r2 * (1.0 + 2e-9)
-
-
-@njit(refcount=False)
-def facet_circumcenter(P, FR, m, a, b, c, out):
-    """The circumcentre of subface (a, b, c) of facet m in that facet's metric, into
-    out[0:3]; returns its squared radius there (inf for a degenerate triangle).  On a
-    tilted facet: the 2D circumcentre of the frame coordinates (frame_xy) lifted to
-    o + x u + y v and then along n onto the plane of (a, b, c) (a hair off the facet's
-    plane when rounding has moved its vertices), so that its own frame coordinates are
-    the 2D circumcentre's up to rounding: the point in_circle_facet finds at the centre
-    of (a, b, c)'s circle.  On an axis-parallel facet tri_circumcenter (the same point
-    up to rounding, kept so that those meshes stay as they were)."""
-    if FR[m, 12] != 0.0:
-        return tri_circumcenter(P, a, b, c, out)
-    ax_, ay_ = frame_xy(P, FR, m, a)
-    bx_, by_ = frame_xy(P, FR, m, b)
-    cx_, cy_ = frame_xy(P, FR, m, c)
-    ux = bx_ - ax_
-    uy = by_ - ay_
-    vx = cx_ - ax_
-    vy = cy_ - ay_
-    den = 2.0 * (ux * vy - uy * vx)
-    if not abs(den) > 0.0:
-        return np.inf
-    u2 = ux * ux + uy * uy
-    v2 = vx * vx + vy * vy
-    x = ax_ + (vy * u2 - uy * v2) / den
-    y = ay_ + (ux * v2 - vx * u2) / den
-    for q in range(3):
-        out[q] = FR[m, q] + x * FR[m, 3 + q] + y * FR[m, 6 + q]
-    # onto the plane of (a, b, c), along n
-    e1x = P[b, 0] - P[a, 0]
-    e1y = P[b, 1] - P[a, 1]
-    e1z = P[b, 2] - P[a, 2]
-    e2x = P[c, 0] - P[a, 0]
-    e2y = P[c, 1] - P[a, 1]
-    e2z = P[c, 2] - P[a, 2]
-    tx = e1y * e2z - e1z * e2y
-    ty = e1z * e2x - e1x * e2z
-    tz = e1x * e2y - e1y * e2x
-    tn = tx * FR[m, 9] + ty * FR[m, 10] + tz * FR[m, 11]
-    if abs(tn) > 0.0:
-        h = ((out[0] - P[a, 0]) * tx + (out[1] - P[a, 1]) * ty +
-             (out[2] - P[a, 2]) * tz) / tn
-        for q in range(3):
-            out[q] -= h * FR[m, 9 + q]
-    dx = x - ax_
-    dy = y - ay_
-    return dx * dx + dy * dy
-
-
-@njit(refcount=False, inline="always")
 def _fv(T, f, i):
     """Vertex i (0..2) of face f."""
     return T[4 * (f >> 2) + ((f & 3) + 1 + i) % 4]
@@ -607,15 +407,6 @@ def _c2_find(C2, nc2, f, g):
     """The live C2 entry of face f (or its twin g), or -1."""
     for j in range(nc2):
         if C2[4 * j + 3] & C2_ALIVE and (C2[4 * j] == f or C2[4 * j] == g):
-            return j
-    return -1
-
-
-@njit(refcount=False)
-def _c2_any(C2, nc2, f, g):
-    """An entry of face f (or its twin g), live or dropped, or -1."""
-    for j in range(nc2):
-        if C2[4 * j] == f or C2[4 * j] == g:
             return j
     return -1
 
@@ -832,8 +623,7 @@ def exact_cavity(S, W, CT, B, p, nreq, t_edge, ea, eb, fface, nal):
                 return ncav, 0, FAILED
             if g < 0 or _c2_find(C2, nc2, g, NB[g]) >= 0:
                 continue
-            if not in_circle_facet(P, B.FR, m, ax, _fv(T, g, 0), _fv(T, g, 1),
-                                   _fv(T, g, 2), p):
+            if not in_circle_proj(P, ax, _fv(T, g, 0), _fv(T, g, 1), _fv(T, g, 2), p):
                 continue
             if nc2 == capq:
                 CT[CT_NEED] = 2 * capc
@@ -858,36 +648,6 @@ def exact_cavity(S, W, CT, B, p, nreq, t_edge, ea, eb, fface, nal):
             MK[u] = MK_IN
             CAV[ncav] = u
             ncav += 1
-    # on a tilted facet, the finite tetrahedra around each edge inside C2 (an edge of two
-    # live C2 subfaces): that edge goes, so they go too.  The conflict test need not
-    # reach them: outside the domain they are often flat, between the subfaces and the
-    # hull, or p sees them from behind, and the repair below then shrank C2 away from
-    # subfaces whose circle holds p
-    for j in range(nc2):
-        f = C2[4 * j]
-        m = C2[4 * j + 1]
-        if B.FR[m, 12] != 0.0:
-            continue
-        for e in range(3):
-            u = _fv(T, f, e)
-            v = _fv(T, f, (e + 1) % 3)
-            if not _c2_has_edge(T, C2, nc2, j, m, u, v):
-                continue
-            n = edge_ring(T, NB, f >> 2, u, v, RING)
-            if n < 0:
-                _unmark_all(MK, CAV, ncav)
-                return ncav, 0, FAILED
-            for r in range(n):
-                x = RING[r]
-                if MK[x] != 0 or inf_slot(T, x) >= 0:
-                    continue
-                if ncav == capc:
-                    CT[CT_NEED] = 2 * capc
-                    _unmark_all(MK, CAV, ncav)
-                    return ncav, 0, NEED_WORK
-                MK[x] = MK_IN
-                CAV[ncav] = x
-                ncav += 1
     i = 0
     while i < ncav:
         t = CAV[i]
@@ -955,35 +715,6 @@ def exact_cavity(S, W, CT, B, p, nreq, t_edge, ea, eb, fface, nal):
                 if bad == 0:
                     continue
                 changed = True
-                if ((bad == 1 or (bad == 2 and MK[u] == 0)) and B.FR[m - 1, 12] == 0.0 and
-                        _allowed(AL, nal, m - 1) and _c2_any(C2, nc2, f, g) < 0 and
-                        on_circle_facet(P, B.FR, m - 1, T[bc + (k + 1) % 4],
-                                        T[bc + (k + 2) % 4], T[bc + (k + 3) % 4], p)):
-                    # a subface of p's tilted facet, not in C2, with the cavity on both
-                    # sides or on one: p is on its circle within rounding (cocircular
-                    # subfaces, e.g. the squares of a rotated box), where the conflict
-                    # test in 3D and the exact one in the facet's frame may disagree;
-                    # it joins C2 (once: an entry dropped again is not re-added) rather
-                    # than the cavity shrinking, which took away subfaces whose circle
-                    # holds p and left the facet no longer Delaunay
-                    if nc2 == capq:
-                        CT[CT_NEED] = 2 * capc
-                        _unmark_all(MK, CAV, ncav)
-                        return ncav, 0, NEED_WORK
-                    C2[4 * nc2] = f
-                    C2[4 * nc2 + 1] = m - 1
-                    C2[4 * nc2 + 2] = normal_axis(P, _fv(T, f, 0), _fv(T, f, 1), _fv(T, f, 2))
-                    C2[4 * nc2 + 3] = C2_ALIVE
-                    nc2 += 1
-                    if MK[u] == 0:
-                        if ncav == capc:
-                            CT[CT_NEED] = 2 * capc
-                            _unmark_all(MK, CAV, ncav)
-                            return ncav, 0, NEED_WORK
-                        CAV[ncav] = u
-                        ncav += 1
-                        MK[u] = MK_IN
-                    break
                 victim = c
                 if bad == 1 and MK[c] == MK_REQ:
                     victim = u
@@ -2000,15 +1731,13 @@ def _place(S, W, CT, B, v, x, y, z, t, kind, ea, eb, fac, midpoint_faces, STATS)
         t = f >> 2
         done = False
         if (midpoint_faces & 1) == 0:
-            # the centre of the circle exact_cavity grows the facet's 2D cavity by (one
-            # metric per facet, its frame); the rounded point strictly inside the
-            # subface (float barycentric, then exact in the axis projection, where the
-            # cavity's star-shapedness is decided), else the longest edge is split
-            r2 = facet_circumcenter(P, B.FR, fac, a, b, c, B.CC)
+            tri_circumcenter(P, a, b, c, B.CC)
+            # the rounded circumcentre strictly inside the subface in the facet's
+            # projection (exact), else the longest edge is split
             P[v, 0] = B.CC[0]
             P[v, 1] = B.CC[1]
             P[v, 2] = B.CC[2]
-            if (r2 < np.inf and _in_tri(P, a, b, c, B.CC) and
+            if (_in_tri(P, a, b, c, B.CC) and
                     in_triangle_proj(P, normal_axis(P, a, b, c), a, b, c, v)):
                 x = B.CC[0]
                 y = B.CC[1]
