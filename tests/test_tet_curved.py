@@ -129,7 +129,8 @@ def test_spheroid_pole_fans_do_not_cascade():
     # budget (11,416 vertices, 1.70 degrees, incomplete), 1,021 points within 1e-4 of
     # a pole, the splits of each spoke encroaching the next one's.  Bad tetrahedra
     # within the protected ball of such a corner are no targets (refine3d._protected);
-    # measured: complete, 17.55 degrees, 1,832 vertices
+    # measured (lead, main 159e196 and branch curved e951784): complete, 18.00 degrees,
+    # 9,846 vertices, 897 protected skips
     kw, vol = Z.big_surface(30, 6)
     m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300)
     _plc_check(m, kw, vol)
