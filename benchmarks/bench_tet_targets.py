@@ -2,7 +2,8 @@
 
     python benchmarks/bench_tet_targets.py [name,name,...] [min_dihedral]
 
-PLCs of tests/plc3d_shapes.py with max_volume = volume / 3000, a triangulated spheroid of
+PLCs of tests/plc3d_shapes.py (stl_block_hole: an STL-like CAD part of 208 triangle
+facets) with max_volume = volume / 3000, a triangulated spheroid of
 2,400 facets, a torus of 2,400 facets, and the paper's 62-point spheroid (its hull);
 each result through the independent PLC checker (tet/check.py, delaunay=False).
 Single runs; the first includes numba compilation.
@@ -28,7 +29,7 @@ cases = {"lblock": Z.lblock, "cavity": Z.box_with_cavity, "two_regions": Z.two_r
          "tunnel": Z.tunnel_block, "schoenhardt": Z.schoenhardt,
          "rotated_lblock": Z.rotated_lblock, "rotated_tunnel": Z.rotated_tunnel,
          "hex_prism": Z.hex_prism, "bumpy_sphere": Z.bumpy_sphere,
-         "spheroid_2400": sph_surface, "torus_2400": tor}
+         "spheroid_2400": sph_surface, "torus_2400": tor, "stl_block_hole": Z.stl_block_hole}
 names = sys.argv[1].split(",") if len(sys.argv) > 1 else list(cases) + ["spheroid62"]
 ang = float(sys.argv[2]) if len(sys.argv) > 2 else 15.0
 for name in names:

@@ -160,3 +160,28 @@ def box_on_box(rotate=False):
 
 ALL["box_on_box"] = box_on_box
 ALL["rotated_box_on_box"] = lambda: box_on_box(True)
+
+
+def stl_block_hole(n=48, r=0.3):
+    """An STL-like CAD part: the box [0, 2] x [0, 1] x [0, 1] with a vertical hole, a
+    regular n-gon prism of circumradius r about (1, 0.5), every facet a triangle: the
+    top and bottom faces a constrained Delaunay triangulation without Steiner points
+    (thin fan triangles from the box corners to the polygon: facet angles down to
+    0.6 degrees between coplanar facets at the box corners), the wall 2 n thin
+    triangles (2.2 degrees at n = 48).  Input dihedral angles 90 and more."""
+    import lepp
+    box = np.array([[0, 0], [2, 0], [2, 1], [0, 1]], float)
+    th = 2 * np.pi * np.arange(n) / n
+    xy = np.r_[box, np.c_[1 + r * np.cos(th), 0.5 + r * np.sin(th)]]
+    seg = [[0, 1], [1, 2], [2, 3], [3, 0]] + [[4 + i, 4 + (i + 1) % n] for i in range(n)]
+    T2 = lepp.triangulate(xy, seg, holes=[[1, 0.5]]).triangles
+    m = len(xy)
+    V = np.r_[np.c_[xy, np.zeros(m)], np.c_[xy, np.ones(m)]]
+    F = [t[::-1] for t in T2] + [t + m for t in T2]
+    for i, j in [(0, 1), (1, 2), (2, 3), (3, 0)]:
+        F += [[i, j, j + m], [i, j + m, i + m]]
+    for k in range(n):
+        i, j = 4 + k, 4 + (k + 1) % n
+        F += [[j, i, i + m], [j, i + m, j + m]]
+    F = np.asarray(F, np.int64).tolist()
+    return dict(vertices=V, facets=F), 2.0 - 0.5 * n * r * r * np.sin(2 * np.pi / n)

@@ -524,18 +524,27 @@ class _Improver:
         d = self.crit["min_dih"]
         if small is None or d <= 0:
             return
-        cor = np.asarray(small["corners"], np.int64)
-        sel = np.asarray(small["corner_angles"], np.float64) < d
+        if "sector_corners" in small:
+            # a sector between two flat input edges (each edge's facets within FLAT_TURN
+            # of coplanar), whatever the other facets at the corner
+            cor = np.asarray(small["sector_corners"], np.int64)
+            sel = np.asarray(small["sector_angles"], np.float64) < d
+            sel &= np.asarray(small["sector_turn"], np.float64) < FLAT_TURN
+            seg_len = np.asarray(small["sector_segment"], np.float64)
+        else:
+            cor = np.asarray(small["corners"], np.int64)
+            sel = np.asarray(small["corner_angles"], np.float64) < d
+            sel &= np.asarray(small["corner_turn"], np.float64) < FLAT_TURN
+            seg_len = np.asarray(small["corner_segment"], np.float64)
         # corners on an input edge of a small dihedral angle: that rule's (below)
         sharp = [v for a, b, x in small["dihedral"] if x < d for v in (a, b)]
         sel &= ~np.isin(cor, np.asarray(sharp, np.int64))
         vb = self.crit["max_vol"] if self.vbounds is None else \
             float(np.max(self.vbounds, initial=0.0))
-        sel &= np.asarray(small["corner_turn"], np.float64) < FLAT_TURN
         if PROTECT > 0 and sel.any() and vb > 0:
             cv, inv = np.unique(cor[sel], return_inverse=True)
             rad = np.full(len(cv), np.inf)
-            np.minimum.at(rad, inv, np.asarray(small["corner_segment"])[sel])
+            np.minimum.at(rad, inv, seg_len[sel])
             # at most the edge of a regular tetrahedron of the volume bound
             h = (6.0 * np.sqrt(2.0) * vb) ** (1.0 / 3.0)
             self.protect = (self.eng.S.P[cv + FIRST].copy(), PROTECT * np.minimum(rad, h))
@@ -996,16 +1005,18 @@ def _small_dihedrals(P, T, FF, n):
     return sorted((*sorted(ends), x) for ends, x, _ in comp.values() if len(ends) == 2)
 
 
-def _small_facet_angles(plc):
+def _small_facet_angles(plc, sectors=False):
     """Corners of facets whose angle between input segments is below SMALL_ANGLE, from the
     PLC's facet triangulations: at each vertex the segments of a facet cut its plane into
     sectors, and the angles of the facet's triangles there add up to the facet's angle.
-    Returns [(facet, vertex, degrees)] in PLC numbering."""
+    Returns [(facet, vertex, degrees)] in PLC numbering (the smallest per facet corner);
+    sectors=True: also every such sector, [(vertex, a, b, degrees)] with (vertex, a) and
+    (vertex, b) the input segments bounding it."""
     P = np.asarray(plc.points, np.float64)
     S = np.asarray(plc.segments, np.int64).reshape(-1, 2)
     Tr = np.asarray(plc.triangles, np.int64).reshape(-1, 3)
     if not len(S) or not len(Tr):
-        return []
+        return ([], []) if sectors else []
     n = np.int64(len(P))
     sf = np.asarray(plc.segment_facets, np.int64)
     tf = np.asarray(plc.triangle_facets, np.int64)
@@ -1039,7 +1050,19 @@ def _small_facet_angles(plc):
     best = {}
     for q, x in zip(g[small].tolist(), s[small].tolist()):
         best[q] = min(x, best.get(q, np.inf))
-    return sorted((int(gf[q]), int(gv[q]), x) for q, x in best.items())
+    fa = sorted((int(gf[q]), int(gv[q]), x) for q, x in best.items())
+    if not sectors:
+        return fa
+    # the sector of row j (rays in _sectors' order o) is bounded by ray o[j] and the next
+    # ray of its group (the first one after the last)
+    o = np.lexsort((th_ray, g_ray))
+    nxt = np.arange(1, len(o) + 1)
+    last = np.r_[g[1:] != g[:-1], True]
+    start = np.searchsorted(g, g, side="left")
+    nxt[last] = start[last]
+    j = np.flatnonzero(small)
+    sec = [(int(gv[g[k]]), int(rt[o[k]]), int(rt[o[nxt[k]]]), float(s[k])) for k in j]
+    return fa, sec
 
 
 def small_input_angles(plc, P, tets, inside, face_facet):
@@ -1050,7 +1073,7 @@ def small_input_angles(plc, P, tets, inside, face_facet):
     T = np.asarray(tets, np.int64)[inside]
     FF = np.asarray(face_facet, np.int64)[inside]
     dih = _small_dihedrals(np.asarray(P, np.float64), T, FF, len(plc.points))
-    fa = _small_facet_angles(plc)
+    fa, sec = _small_facet_angles(plc, sectors=True)
     Pp = np.asarray(P, np.float64)
     # the shortest input segment at each corner vertex
     Sg = np.asarray(plc.segments, np.int64).reshape(-1, 2)
@@ -1075,7 +1098,24 @@ def small_input_angles(plc, P, tets, inside, face_facet):
         ang = np.degrees(np.arccos(np.clip(c, 0.0, 1.0)))
         for w in (Sg[i, 0], Sg[i, 1]):
             np.maximum.at(turn, w, ang)
+        # the largest turn at each input edge (its facets: 0, coplanar)
+        ek, einv = np.unique(key, return_inverse=True)
+        eturn = np.zeros(len(ek))
+        np.maximum.at(eturn, einv[i], ang)
+    N = len(plc.points)
+
+    def edge_turn(a, b):
+        if not len(Sg):
+            return 0.0
+        k = min(a, b) * N + max(a, b)
+        q = int(np.searchsorted(ek, k))
+        return float(eturn[q]) if q < len(ek) and ek[q] == k else 0.0
     return {"dihedral": dih, "facet": fa,
+            "sector_corners": np.array([v for v, _, _, _ in sec], np.int64),
+            "sector_angles": np.array([x for *_, x in sec], np.float64),
+            "sector_turn": np.array([max(edge_turn(v, a), edge_turn(v, b))
+                                     for v, a, b, _ in sec], np.float64),
+            "sector_segment": np.array([short[v] for v, _, _, _ in sec], np.float64),
             "corner_segment": np.array([short[v] for _, v, _ in fa], np.float64),
             "corner_turn": np.array([turn[v] for _, v, _ in fa], np.float64),
             "segment_points": np.array([[Pp[a], Pp[b]] for a, b, _ in dih]).reshape(-1, 2, 3),
