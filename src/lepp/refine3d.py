@@ -519,8 +519,14 @@ class _Improver:
         """The small input angles (small_input_angles): the input edges of a dihedral
         angle below min_dihedral exempt the bad tetrahedra at them (_input_exempt;
         facet angles exempt nothing); the corners of a facet angle below min_dihedral
-        whose facets are all within FLAT_TURN degrees of coplanar (and on no such input
-        edge) are protected (_protected), with a volume bound only."""
+        between two flat input edges (each edge's facets within FLAT_TURN degrees of
+        coplanar; the corner on no input edge of a small dihedral angle) are protected
+        (_protected), with a volume bound only.  The corner's other facets may turn: a
+        CAD part's box corner has three orthogonal faces, and the 2D cascade happens in
+        the fan of thin coplanar triangles on one of them (stl_block_hole at vol/3000:
+        still bad 8,544 -> 983, smallest dihedral 1.14 -> 1.51, no point within 0.01 of
+        a box corner instead of 9,698; bumpy_sphere 5.04 -> 6.53).  Without
+        small["sector_corners"] (older data): all facets at the corner flat."""
         d = self.crit["min_dih"]
         if small is None or d <= 0:
             return
@@ -620,8 +626,9 @@ class _Improver:
 
     def _protected(self, slots):
         """Of the bad slots: those not to be targets because they lie within the ball
-        about a protected corner (set_input_angles: a facet angle below min_dihedral,
-        the facets about the corner within FLAT_TURN degrees of coplanar) -- all four
+        about a protected corner (set_input_angles: a facet angle below min_dihedral
+        between two input edges whose facets are within FLAT_TURN degrees of
+        coplanar) -- all four
         vertices within PROTECT times the shorter of the corner's shortest input segment
         and the edge of a regular tetrahedron of the volume bound -- and are within
         their volume bound.  At such a corner the surface about it is nearly a plane
@@ -1069,7 +1076,10 @@ def small_input_angles(plc, P, tets, inside, face_facet):
     """The input's small angles (below SMALL_ANGLE degrees) from a conforming mesh of it:
     dihedral angles of the domain between adjacent facets at input edges, and facet
     angles between input segments at facet corners (PLC numbering); the data
-    improve_tets takes as small_angles."""
+    improve_tets takes as small_angles.  sector_*: every facet sector below SMALL_ANGLE
+    (its corner, angle, the shortest input segment at the corner, and sector_turn: the
+    larger of the two bounding segments' turns, the largest angle between the normals
+    of two facets at the segment; 0: coplanar)."""
     T = np.asarray(tets, np.int64)[inside]
     FF = np.asarray(face_facet, np.int64)[inside]
     dih = _small_dihedrals(np.asarray(P, np.float64), T, FF, len(plc.points))
