@@ -580,7 +580,7 @@ def _chain_edges(P, V, E, pairs, mg, tol, diam):
     """A vectorised path of check (11): the input edges (pairs of input indices, the
     first orientation of each (min, max) key) that pass it, as (min, max) keys.  As in
     the per-edge check, the candidate mesh edges of an input edge (a, b) are those with
-    both ends in the box of a, b widened by tol and within tol of the line ab; the ends
+    both ends in the box of a, b widened by tol and on ab (_on_edge); the ends
     of the candidates, in order along ab, must run from a to b (merged) joined by mesh
     edges.  An edge whose ends along ab are not clearly apart (by 1e-12 of the PLC's
     diameter) or that fails is left to the per-edge check."""
@@ -611,8 +611,7 @@ def _chain_edges(P, V, E, pairs, mg, tol, diam):
         X = P[vi]
         ok = np.all(X >= blo[si], axis=1) & np.all(X <= bhi[si], axis=1)
         si, vi, X = si[ok], vi[ok], X[ok]
-        dist = np.linalg.norm(np.cross(X - pa[si], u[si]), axis=1)
-        ok = dist <= tol
+        ok = _on_edge(X, pa[si], pb[si], u[si], tol)
         ns.append(si[ok])
         nv.append(vi[ok])
     si = np.concatenate(ns)
@@ -657,6 +656,53 @@ def _chain_edges(P, V, E, pairs, mg, tol, diam):
     bad = si[:-1][same][~link]
     ok[bad] = False
     return {(min(a, b), max(a, b)) for a, b in pr[ok].tolist()}
+
+
+def _edge_chain(P, E, c, pa, pb, u, ends):
+    """Check (11) for one input edge (pa pb, unit direction u, end vertices `ends`)
+    and its candidate mesh edges E[c]: their vertices, in order along the edge, run
+    from one end to the other joined by candidate edges.  The order: by the distance
+    from pa in the half nearer pa, then by the distance to pb (from pa, pa + L u would
+    round vertices within an ulp of L to pb to one position, ties then broken by
+    index)."""
+    vs = np.unique(E[c])
+    da = (P[vs] - pa) @ u
+    db = (pb - P[vs]) @ u
+    near_b = db < da
+    vs = vs[np.lexsort((vs, np.where(near_b, -db, da), near_b))]
+    have = set(map(tuple, E[c].tolist()))
+    chain = all((min(x, y), max(x, y)) in have for x, y in zip(vs[:-1], vs[1:]))
+    return len(vs) >= 2 and (int(vs[0]), int(vs[-1])) == tuple(ends) and chain
+
+
+NEAR_END = 1e3    # within NEAR_END * tol of an end of an input edge, see _on_edge
+END_ULPS = 64.0
+
+
+def _on_edge(X, pa, pb, u, tol):
+    """Check (11)'s vertices on an input edge pa pb (unit direction u): the points X
+    (m, 3) within tol (rel_tol of the PLC's diameter) of its line, and, closer than
+    NEAR_END * tol to an end, within END_ULPS ulps of their own scale: the larger of
+    their coordinates and their distance to that end (from which the distance to the
+    line is then measured).  A refinement cascade towards a small input angle puts
+    vertices off the edge but closer to its end than tol (thousands, on an STL part
+    refined to 1e-65 about a corner at the origin); taken for vertices on the edge they
+    break the chain of a conforming mesh (a false failure), or chain an edge the mesh
+    does not have (a false pass).  A point put on the edge by midpoints near an end is
+    within an ulp of its scale (measured on that part: at most 0.73 of one).  Further
+    from the ends, a vertex off the edge within tol of it would be within 1 / NEAR_END
+    radians of the edge seen from its ends.  Not covered: a point placed as
+    A + t (B - A) within NEAR_END * tol of B, off the line by about an ulp of A, with
+    |A| more than END_ULPS times its distance to B."""
+    da = np.linalg.norm(X - pa, axis=1)
+    db = np.linalg.norm(X - pb, axis=1)
+    near_a = da <= db
+    off_a = np.linalg.norm(np.cross(X - pa, u), axis=1)
+    off = np.where(near_a, off_a, np.linalg.norm(np.cross(X - pb, u), axis=1))
+    d = np.minimum(da, db)
+    scale = np.maximum(np.abs(X).max(axis=1), d)
+    return (off_a <= tol) & ((d > NEAR_END * tol) |
+                             (off <= END_ULPS * np.finfo(np.float64).eps * scale))
 
 
 def _triangle_facets(V, TF, ids, faces, A, B, C, cen, area, on_boundary, covered, tol,
@@ -740,7 +786,8 @@ def check_plc_tetmesh(points, tets, neighbors, vertices, facets, *, volume=None,
     edges from one end to the other); (12) the tets' volume
     equals `volume` when given; (13) no hole seed lies in a tetrahedron.  Points added
     on a facet or edge may be off it by rounding: "in the plane" and "on the line" are
-    within rel_tol times the PLC's diameter.  Returns a dict of statistics.
+    within rel_tol times the PLC's diameter (near the ends of an edge: and within rounding
+    of their own scale, _on_edge).  Returns a dict of statistics.
     """
     P = np.ascontiguousarray(np.asarray(points, np.float64))
     V = np.asarray(vertices, np.float64).reshape(-1, 3)
@@ -864,21 +911,12 @@ def check_plc_tetmesh(points, tets, neighbors, vertices, facets, *, volume=None,
         blo, bhi = np.minimum(pa, pb) - tol, np.maximum(pa, pb) + tol
         c = _window(e_by, elo_sorted, blo, bhi)
         c = c[np.all(elo[c] >= blo, axis=1) & np.all(ehi[c] <= bhi, axis=1)]
-        da = np.linalg.norm(np.cross(EA[c] - pa, u), axis=1)
-        db = np.linalg.norm(np.cross(EB[c] - pa, u), axis=1)
-        c = c[(da <= tol) & (db <= tol)]
+        c = c[_on_edge(EA[c], pa, pb, u, tol) & _on_edge(EB[c], pa, pb, u, tol)]
         # the vertices on the edge, in order along it, are joined by mesh edges
         # (with points placed within rounding of the edge, a flat triangle can
         # hold both the edge and a chain of two subedges)
-        vs = np.unique(E[c])
-        tv = (P[vs] - pa) @ u
-        vs = vs[np.argsort(tv, kind="stable")]
-        have = set(map(tuple, E[c].tolist()))
-        chain = all((min(x, y), max(x, y)) in have for x, y in zip(vs[:-1], vs[1:]))
-        got = float(elen[c].sum())
-        ends = (mg.get(a, a), mg.get(b, b))
-        if not (len(vs) >= 2 and (vs[0], vs[-1]) == ends and chain):
-            bad_edge.append((a, b, got, L))
+        if not _edge_chain(P, E, c, pa, pb, u, (mg.get(a, a), mg.get(b, b))):
+            bad_edge.append((a, b, float(elen[c].sum()), L))
     if bad_edge:
         _fail("edges", "input edges not a union of mesh edges", bad_edge,
               lambda x: f"edge {x[0]}-{x[1]}: mesh edges {x[2]!r} long, edge {x[3]!r}")
