@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import lepp
+import plc3d_shapes as Z
 from lepp.tet.check import TetCheckError, check_plc_tetmesh
 
 CUBE = np.array([[x, y, z] for z in (0, 1) for y in (0, 1) for x in (0, 1)], float)
@@ -49,23 +50,10 @@ def test_missing_edge_still_found_next_to_a_cluster():
     check_plc_tetmesh(m.points, m.tets, m.neighbors, CUBE, CUBE_F + [[0, 1]], volume=1.0)
 
 
-def _stl_part(n, r=0.3):
-    """The box [0,2]x[0,1]x[0,1] with a vertical hole of n sides, its flat faces
-    triangulated by a CDT (thin fans from the box corners), as triangles."""
-    box = np.array([[0, 0], [2, 0], [2, 1], [0, 1]], float)
-    th = 2 * np.pi * np.arange(n) / n
-    xy = np.r_[box, np.c_[1 + r * np.cos(th), 0.5 + r * np.sin(th)]]
-    seg = [[0, 1], [1, 2], [2, 3], [3, 0]] + [[4 + i, 4 + (i + 1) % n] for i in range(n)]
-    T2 = lepp.triangulate(xy, seg, holes=[[1, 0.5]]).triangles
-    m = len(xy)
-    P = np.r_[np.c_[xy, np.zeros(m)], np.c_[xy, np.ones(m)]]
-    F = [t[::-1] for t in T2] + [t + m for t in T2]
-    for i, j in [(0, 1), (1, 2), (2, 3), (3, 0)]:
-        F += [[i, j, j + m], [i, j + m, i + m]]
-    for k in range(n):
-        i, j = 4 + k, 4 + (k + 1) % n
-        F += [[j, i, i + m], [j, i + m, j + m]]
-    return P, np.array(F)
+def _stl_part(n):
+    """The box with a vertical hole of n sides, STL-style (plc3d_shapes.stl_block_hole)."""
+    kw, _ = Z.stl_block_hole(n)
+    return kw["vertices"], np.asarray(kw["facets"], np.int64)
 
 
 def test_stl_part_corner_cascade_keeps_conformity():

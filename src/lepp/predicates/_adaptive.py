@@ -392,27 +392,12 @@ def _incircle_dd(ax, ay, bx, by, cx, cy, dx, dy, permanent):
     return abs(det) >= errbound, det
 
 
-@njit(refcount=False)
-def incircle(ax, ay, bx, by, cx, cy, dx, dy):
-    """Exact in-circle test.
-
-    Returns a value with the exact sign of the determinant
-    ``| adx ady adx^2+ady^2 ; bdx bdy ... ; cdx cdy ... |`` (``adx = ax - dx``
-    etc.): positive if d lies inside the circle through a, b, c when a, b, c
-    are counter-clockwise, negative if outside (signs flip for clockwise
-    a, b, c), exactly zero if the four points are cocircular.  Fast path:
-    float determinant plus permanent-based error bound, no allocation.
-
-    Robustness: the sign is exact for all finite inputs as long as the
-    intermediate products neither overflow nor underflow (see the module
-    docstring for ranges).  It rests on error-free transforms that need
-    IEEE-754 round-to-nearest arithmetic executed as written -- no
-    reassociation, no fused multiply-add contraction -- hence
-    ``fastmath=False``.  Integer or float32 arguments are converted to
-    float64 first.
-    """
-    ax, ay, bx, by = _f(ax), _f(ay), _f(bx), _f(by)
-    cx, cy, dx, dy = _f(cx), _f(cy), _f(dx), _f(dy)
+@njit(refcount=False, inline="always")
+def incircle_stage_a(ax, ay, bx, by, cx, cy, dx, dy):
+    """In-circle's first stage on float64 coordinates: (det, permanent), the float
+    determinant and the permanent its error bound scales (``abs(det) >
+    ICCERRBOUND_A * permanent`` decides the sign).  Inlined, in incircle and where a
+    caller tests the first stage itself before calling incircle (tri/thin.py)."""
     adx = ax - dx
     bdx = bx - dx
     cdx = cx - dx
@@ -438,6 +423,31 @@ def incircle(ax, ay, bx, by, cx, cy, dx, dy):
     permanent = ((abs(bdxcdy) + abs(cdxbdy)) * alift
                  + (abs(cdxady) + abs(adxcdy)) * blift
                  + (abs(adxbdy) + abs(bdxady)) * clift)
+    return det, permanent
+
+
+@njit(refcount=False)
+def incircle(ax, ay, bx, by, cx, cy, dx, dy):
+    """Exact in-circle test.
+
+    Returns a value with the exact sign of the determinant
+    ``| adx ady adx^2+ady^2 ; bdx bdy ... ; cdx cdy ... |`` (``adx = ax - dx``
+    etc.): positive if d lies inside the circle through a, b, c when a, b, c
+    are counter-clockwise, negative if outside (signs flip for clockwise
+    a, b, c), exactly zero if the four points are cocircular.  Fast path:
+    float determinant plus permanent-based error bound, no allocation.
+
+    Robustness: the sign is exact for all finite inputs as long as the
+    intermediate products neither overflow nor underflow (see the module
+    docstring for ranges).  It rests on error-free transforms that need
+    IEEE-754 round-to-nearest arithmetic executed as written -- no
+    reassociation, no fused multiply-add contraction -- hence
+    ``fastmath=False``.  Integer or float32 arguments are converted to
+    float64 first.
+    """
+    ax, ay, bx, by = _f(ax), _f(ay), _f(bx), _f(by)
+    cx, cy, dx, dy = _f(cx), _f(cy), _f(dx), _f(dy)
+    det, permanent = incircle_stage_a(ax, ay, bx, by, cx, cy, dx, dy)
     if not (abs(det) <= ICCERRBOUND_A * permanent):
         return det
     decided, det = _incircle_dd(ax, ay, bx, by, cx, cy, dx, dy, permanent)

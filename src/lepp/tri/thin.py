@@ -64,6 +64,7 @@ from .._jit import njit
 from .._codes import NONE
 from ..predicates import orient2d, incircle
 from ..predicates._expansion import ICCERRBOUND_A
+from ..predicates._adaptive import incircle_stage_a
 from .mesh import nxt, prv, turn_ccw, turn_cw
 from .criteria import badness, maybe_bad, EXEMPT_NONE, EXEMPT_INPUT_ANGLE
 
@@ -226,31 +227,11 @@ def _hopeless(P, APEX, a, b, c, B, amax):
 
 @njit(refcount=False, inline="always")
 def incircle_inline(ax, ay, bx, by, cx, cy, dx, dy):
-    """predicates.incircle, the same value, with its first stage (the float determinant
-    and its error bound, the same expressions) inlined into the ear loops: most of
+    """predicates.incircle, the same value, with its first stage
+    (_adaptive.incircle_stage_a, the same function) inlined into the ear loops: most of
     their tests end there, and the call to the whole predicate is then saved (also
     small.small_refine's test before the closing Lawson sweep)."""
-    adx = ax - dx
-    bdx = bx - dx
-    cdx = cx - dx
-    ady = ay - dy
-    bdy = by - dy
-    cdy = cy - dy
-    bdxcdy = bdx * cdy
-    cdxbdy = cdx * bdy
-    alift = adx * adx + ady * ady
-    cdxady = cdx * ady
-    adxcdy = adx * cdy
-    blift = bdx * bdx + bdy * bdy
-    adxbdy = adx * bdy
-    bdxady = bdx * ady
-    clift = cdx * cdx + cdy * cdy
-    det = (alift * (bdxcdy - cdxbdy)
-           + blift * (cdxady - adxcdy)
-           + clift * (adxbdy - bdxady))
-    permanent = ((abs(bdxcdy) + abs(cdxbdy)) * alift
-                 + (abs(cdxady) + abs(adxcdy)) * blift
-                 + (abs(adxbdy) + abs(bdxady)) * clift)
+    det, permanent = incircle_stage_a(ax, ay, bx, by, cx, cy, dx, dy)
     if not (abs(det) <= ICCERRBOUND_A * permanent):
         return det
     return incircle(ax, ay, bx, by, cx, cy, dx, dy)
