@@ -609,12 +609,15 @@ def triangulate(vertices, segments=None, holes=None, *, regions=None, segment_ma
         The order of the bad triangles (paper sections 6, 5 and 7): worst (smallest
         angle) first from a priority queue; first in, first out; or in rounds, each
         inserting the LEPP points of all bad triangles at once.  Default "ordered".
-    point : {"midpoint", "centroid"}, optional
-        The point inserted at a terminal pair: the midpoint of the terminal edge (the
-        paper), or the centroid of the pair's four vertices when their quadrilateral is
-        convex and no angle of the pair exceeds 120 degrees (the terminal-centroid
-        variant).  Default "midpoint".  When the midpoint rule stalls the run finishes
-        with the centroid rule (``report["fallback"]``).
+    point : {"midpoint", "centroid", "offcenter"}, optional
+        The point inserted for a bad triangle: the midpoint of the terminal edge of its
+        LEPP (the paper); the centroid of the terminal pair's four vertices when their
+        quadrilateral is convex and no angle of the pair exceeds 120 degrees (the
+        terminal-centroid variant); or the bad triangle's own off-centre with Delaunay
+        refinement's treatment of constrained edges, and the LEPP midpoint rule where
+        no off-centre applies (lepp/tri/placement.py); it needs the fewest vertices
+        (docs/benchmarks.md, issue 11).  Default "midpoint".  When the midpoint rule
+        stalls the run finishes with the centroid rule (``report["fallback"]``).
     criterion : {"angle", "aspect"}, optional
         How `min_angle` is measured: the smallest angle itself ("angle", default), or
         the aspect ratio bound 2 cot(min_angle) that it implies ("aspect": the ratio of
