@@ -126,7 +126,7 @@ def test_small_facet_angles_exempt_no_tetrahedron():
     imp = m.report["improvement"]
     assert ex["tets"] == 0 and imp["exempt"]["input_angle_tets"] == 0
     # why targets were given up, one reason each
-    assert set(imp["given_up_why"]) == {"tries", "failed", "stalled", "budget"}
+    assert set(imp["given_up_why"]) == {"tries", "failed", "stalled", "budget", "resolution"}
     assert sum(imp["given_up_why"].values()) >= imp["exempt"]["given_up"] > 0
     check_plc_tetmesh(m.points, m.tets, m.neighbors, kw["vertices"], kw["facets"],
                       volume=vol, delaunay=False)

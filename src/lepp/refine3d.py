@@ -21,6 +21,7 @@ import numpy as np
 
 from ._codes import OK, FULL, NEED_WORK, PAUSE, BUDGET, ENCROACHED
 from .errors import InputError
+from .mesh3d import MIN_EXTENT
 from .predicates import orient3d
 from .tetmesh import TetMesh
 from .tet.mesh import (INF, FIRST, OUT, CT_SIZE, CT_SLOTS, CT_NEED, TetState, new_work, grow,
@@ -31,6 +32,7 @@ from .tet import queue as Q
 
 Q_EDGES = np.array([0.05, 0.1, 0.2])            # trace classes of q (paper figure 13)
 D_EDGES = np.array([10.0, 20.0])                # trace classes of the smallest dihedral
+FLOOR = 1e-12     # resolution floor / the points' diameter (resolution_floor)
 
 
 def _faces_of(T4):
@@ -292,9 +294,11 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     still_bad), "input_angle_tets": bad ones small_angles exempts}, given_up_why (the
     give-ups by the kernel's last answer: "tries" max_per_target insertions used up,
     "failed" no insertion possible (a refused cavity, redirections exhausted),
-    "stalled", "budget"; a target split later by the volume fallback stays counted
-    here), protected {"corners": protected corners, "skipped": bad tetrahedra not
-    taken as targets there, each time one was queued}, budget_hit, unforced / failed
+    "resolution" the edge or subface to split is below the resolution floor (see
+    resolution_floor; report["resolution_floor"] counts such refusals), "stalled",
+    "budget"; a target split later by the volume fallback stays counted here),
+    protected {"corners": protected corners, "skipped": bad tetrahedra not taken as
+    targets there, each time one was queued}, budget_hit, unforced / failed
     insertions, still_bad, the quality after
     the improvement and, with optimize, before and after sliver removal.  With trace:
     arrays vertices, tetrahedra, q_min, min_dihedral, max_dihedral, q_classes and
@@ -340,6 +344,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
         budget = 64 * len(X) + int(min(2 ** 30, 2 * _domain_volume(X, tets, inside) /
                                        crit["max_vol"])) if crit["max_vol"] > 0 else 64 * len(X)
     imp = _Improver(eng, crit, size, variant, budget, subface_point, max_per_target, trace)
+    imp.floor2 = resolution_floor(X) ** 2
     imp.keep_surface = bool(keep_surface)
     if len(vbounds) > 2:
         imp.vbounds = vbounds
@@ -403,6 +408,113 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     return TetMesh(points=pts, tets=T, neighbors=nbr, faces=faces,
                    face_markers=np.asarray(fm, np.int32), complete=complete,
                    report=report, trace=imp.trace_arrays() if trace else None)
+
+
+def resolution_floor(X):
+    """The shortest edge the improvement splits: FLOOR (1e-12) times the diameter of
+    the points' bounding box, at least MIN_EXTENT (1e-45, the exact predicates' range,
+    mesh3d).  A target whose split needs a shorter edge (or subface) is given up
+    (report["given_up_why"]["resolution"]) and stays bad, so ``complete`` is False.
+
+    Why 1e-12: boundary edges are also not split below 1e-6 of their coordinates
+    (tet/improve.py _too_short: rounding would put the midpoint visibly off the edge),
+    a rule that never binds at the origin: there the cascade towards a small input
+    angle went on below the predicates' range (tests/test_tet_floor.py fan_cube(30),
+    30 sectors of 3 degrees at the origin, no volume bound, main 615dcf8: 25,068
+    vertices within 1e-9 of the diameter of the corner, the closest 1.7e-52 away,
+    smallest dihedral 0.00; with the floor: 6,545, 7.6e-13 (moved there by sliver
+    removal; 9.1e-13 without it), 6.62).  1e-12 of the diameter is what the relative
+    rule allows at 1e-6 of the diameter from the origin, so on boundary edges the
+    floor binds only within about 1e-6 of the diameter from the origin, and on
+    interior edges (which had no floor) only in such a cascade; elsewhere the mesh is
+    the same (benchmarks/bench_tet_targets.py: lblock, cavity, tunnel, spheroid62,
+    torus_2400 unchanged).  It is well above the predicates' range (a new point is at
+    least half the floor from the ends of the edge it splits) and below the PLC
+    checker's tolerance (1e-9 of the diameter, tet/check.py), whose handling of such
+    clusters test_tet_corner_cascade tests.  The 2D engine's floor is 2^-36 (1.5e-11)
+    of the extent (mesh2d, tri/refine.py)."""
+    X = np.asarray(X, np.float64)
+    diam = float(np.sqrt(((X.max(axis=0) - X.min(axis=0)) ** 2).sum())) if len(X) else 0.0
+    return max(FLOOR * diam, MIN_EXTENT)
+
+
+def _in_balls(X, C, grids):
+    """bool (b,): the tetrahedra X float64 (b, 4, 3) whose four vertices all lie
+    strictly inside one ball (centres C (k, 3), grids = _corner_grids(C, rad)).  Per
+    grid, the candidate balls of each tetrahedron are those listed in the cell of its
+    vertex 0; each (tetrahedron, candidate) pair is tested with the expressions of a
+    loop over the balls, ((X - C[c]) ** 2).sum(axis=2) < rad[c] ** 2 for all four
+    vertices, so the result is that loop's, bit for bit."""
+    inside = np.zeros(len(X), bool)
+    x0 = X[:, 0]
+    R2 = grids[0][5] if grids else None
+    for g, lo, dims, keys, ids, _ in grids:
+        k = _cell_keys(x0, g, lo, dims)
+        a = np.searchsorted(keys, k, "left")
+        n = np.searchsorted(keys, k, "right") - a
+        m = int(n.sum())
+        if not m:
+            continue
+        si = np.repeat(np.arange(len(X)), n)
+        ci = ids[np.repeat(a - np.cumsum(n) + n, n) + np.arange(m)]
+        hit = (((X[si] - C[ci][:, None]) ** 2).sum(axis=2) < R2[ci][:, None]).all(axis=1)
+        inside[si[hit]] = True
+    return inside
+
+
+def _cell_keys(X, g, lo, dims):
+    """int64 (m,): the key of the grid cell of each point of X (m, 3) (cell size g,
+    origin lo (3,), dims (3,) cells per axis; points beyond the grid fall into the
+    cells just outside it, index -1 or dims, which hold no corner)."""
+    c = np.clip(np.floor((X - lo) / g), -1.0, dims.astype(np.float64)).astype(np.int64)
+    return _key(c, dims)
+
+
+def _key(c, dims):
+    """int64 (m,): the key of the cells c int64 (m, 3), each index in [-1, dims]."""
+    c = c + 1
+    return c[:, 0] + (dims[0] + 2) * (c[:, 1] + (dims[1] + 2) * c[:, 2])
+
+
+def _corner_grids(C, rad):
+    """The index of _Improver._protected over the corner balls (centres C (k, 3),
+    radii rad (k,)): the corners in classes of radii within a factor of 4, per class a
+    uniform grid of cells at least as large as its balls (at most 2^20 cells per
+    axis), each corner listed in every cell its ball's bounding box, padded for
+    rounding, meets (at most 27).  A point strictly inside a ball (squared distance
+    below the squared radius, in floating point; then no coordinate difference
+    exceeds the radius, since rounding is monotone) lies in one of its cells, since
+    the cell index (floor((x - lo) / g), rounded) is monotone in x.  Returns a tuple
+    of (cell size, origin (3,), cells per axis int64 (3,), sorted cell keys, corner
+    ids, the squared radii of all corners).  The squared radius is rad[c] ** 2 of the
+    numpy scalar (libm's pow, which for about 0.1% of values differs in the last bit
+    from the array's rad * rad), as the loop over the corners had it."""
+    C = np.asarray(C, np.float64)
+    rad = np.asarray(rad, np.float64)
+    R2 = np.array([rad[c] ** 2 for c in range(len(rad))], np.float64)
+    out = []
+    cls = np.ceil(np.log2(rad) / 2.0)
+    for c in np.unique(cls).tolist():
+        sel = np.flatnonzero(cls == c)
+        r = rad[sel][:, None] * (1.0 + 1e-9) + 1e-12 * np.abs(C[sel])    # (m, 3)
+        lo = (C[sel] - r).min(axis=0)
+        ext = float(((C[sel] + r).max(axis=0) - lo).max())
+        g = max(float(r.max()), ext * 2.0 ** -20)
+        dims = np.floor(((C[sel] + r).max(axis=0) - lo) / g).astype(np.int64) + 1
+        a = np.floor((C[sel] - r - lo) / g).astype(np.int64)
+        b = np.floor((C[sel] + r - lo) / g).astype(np.int64)
+        span = int((b - a).max()) + 1                   # <= 3: the ball fits a cell
+        keys, ids = [], []
+        for d in np.ndindex(span, span, span):
+            cell = a + np.array(d)
+            ok = (cell <= b).all(axis=1)
+            keys.append(_key(cell[ok], dims))
+            ids.append(sel[ok])
+        keys = np.concatenate(keys)
+        ids = np.concatenate(ids)
+        o = np.argsort(keys, kind="stable")
+        out.append((g, lo, dims, keys[o], ids[o], R2))
+    return tuple(out)
 
 
 def _volume_classes(inside, tet_max_volume, max_volume, t):
@@ -499,15 +611,17 @@ class _Improver:
         self.trace = []
         self.key = np.zeros(1024)
         self.given_up = set()
-        self.give_up_codes = {"tries": 0, "failed": 0, "stalled": 0,
-                             "budget": 0}   # why, per target
+        self.give_up_codes = {"tries": 0, "failed": 0, "stalled": 0, "budget": 0,
+                             "resolution": 0}   # why, per target
+        self.floor2 = 0.0                    # the resolution floor, squared (improve_tets)
         self.forbidden = set()               # given up: surface="keep" forbids the split
         self.keep_surface = False
-        self.stats = np.zeros(8, np.int64)   # kernel counters, see report below
+        self.stats = np.zeros(9, np.int64)   # kernel counters, see report below
         self.vbounds = None                  # volume bound per IN label (regions)
         self.exempt_geom = None              # small input angles (set_input_angles)
         self.n_input_exempt = 0
         self.protect = None                  # (corner points, radii): small facet angles
+        self.protect_grid = ()               # their index (_corner_grids)
         self.n_protected = 0
         self.bar = None                      # a Progress3, or None
 
@@ -550,6 +664,7 @@ class _Improver:
             # at most the edge of a regular tetrahedron of the volume bound
             h = (6.0 * np.sqrt(2.0) * vb) ** (1.0 / 3.0)
             self.protect = (self.eng.S.P[cv + FIRST].copy(), PROTECT * np.minimum(rad, h))
+            self.protect_grid = _corner_grids(*self.protect)
         seg = np.asarray(small["segment_points"], np.float64).reshape(-1, 2, 3)
         seg = seg[np.asarray(small["segment_angles"], np.float64) < d]
         if not len(seg):
@@ -565,7 +680,7 @@ class _Improver:
                       encroachments=int(st[4]), targets=self.targets,
                       budget_hit=self.budget_hit, unforced_insertions=int(st[3]),
                       failed_insertions=int(st[5]), redirections_exhausted=int(st[6]),
-                      volume_fallbacks=int(st[7]))
+                      volume_fallbacks=int(st[7]), resolution_floor=int(st[8]))
 
     # ------------------------------------------------------------------ criteria
     def _bad(self, slots, targets=True):
@@ -640,10 +755,7 @@ class _Improver:
         C, rad = self.protect
         eng = self.eng
         V = eng.S.T.reshape(-1, 4)[slots]
-        X = eng.S.P[V]                                   # (b, 4, 3)
-        inside = np.zeros(len(slots), bool)
-        for c in range(len(C)):
-            inside |= (((X - C[c]) ** 2).sum(axis=2) < rad[c] ** 2).all(axis=1)
+        inside = _in_balls(eng.S.P[V], C, self.protect_grid)
         if inside.any():
             c = self.crit
             bound = (np.full(len(slots), c["max_vol"]) if self.vbounds is None
@@ -817,6 +929,7 @@ class _Improver:
                 if self.bar is not None and not self.targets & 255:
                     self.bar.show("improve", eng.nv - FIRST, queued=int(self.heap.HN[0]))
                 left = self.max_per_target
+                floor_hits = int(STATS[8])
                 while True:
                     if self.stamp > 2 ** 31 - 2 ** 20:
                         eng.B.VIS[:] = 0
@@ -830,7 +943,7 @@ class _Improver:
                     OUTT[0] = 0
                     code, nv, used, stamp = K.improve_target(
                         eng.S, eng.W, eng.CT, eng.B, s, verts[0], verts[1], verts[2], verts[3],
-                        eng.nv, max_v, left, self.stamp, mid, OUTT, STATS)
+                        eng.nv, max_v, left, self.stamp, mid, OUTT, STATS, self.floor2)
                     self.inserted += nv - eng.nv
                     eng.nv = nv
                     self.stamp = stamp
@@ -870,7 +983,8 @@ class _Improver:
                     else:
                         self.exempt += 1
                         why = ("tries" if code == PAUSE else "stalled" if code == -1
-                               else "budget" if code == BUDGET else "failed")
+                               else "budget" if code == BUDGET
+                               else "resolution" if STATS[8] > floor_hits else "failed")
                         self.give_up_codes[why] += 1
             # the queue is empty (or the budget hit): the given-up targets over their
             # volume bound are split once each at a point inside, and the loop goes on

@@ -1664,30 +1664,37 @@ def _in_tri(P, a, b, c, cc):
 
 
 @njit(refcount=False)
-def _too_short(P, a, b):
-    """Edge (a, b) shorter than 1e-6 of its largest coordinate (or 1e-300)."""
+def _too_short(P, a, b, floor2, boundary):
+    """Edge (a, b) not to be split: shorter than the resolution floor sqrt(floor2) (an
+    absolute length, refine3d: 1e-12 of the domain's diameter), or, with `boundary`,
+    than 1e-6 of its largest coordinate (or 1e-300).  The second rule is relative to
+    the coordinates, so it never binds near the origin; the floor stops the cascade
+    towards a small input angle there too."""
     sc = 1e-300
     l2 = 0.0
     for i in range(3):
         sc = max(sc, abs(P[a, i]), abs(P[b, i]))
         l2 += (P[a, i] - P[b, i]) ** 2
-    return l2 < (1e-6 * sc) ** 2
+    return l2 < floor2 or (boundary and l2 < (1e-6 * sc) ** 2)
 
 
 @njit(refcount=False)
-def _place(S, W, CT, B, v, x, y, z, t, kind, ea, eb, fac, midpoint_faces, STATS):
+def _place(S, W, CT, B, v, x, y, z, t, kind, ea, eb, fac, midpoint_faces, STATS, floor2):
     """Insert vertex v at (x, y, z), splitting what it encroaches instead (at most 32
     redirections; the vertex slot v is reused).  Returns the code of the last attempt
     (OK: inserted; FULL / NEED_WORK: grow and retry the step; ENCROACHED: bit 2 of
-    midpoint_faces keeps the surface, and p would split or encroach it)."""
+    midpoint_faces keeps the surface, and p would split or encroach it; FAILED with
+    STATS[8] counted: the resolution floor, _too_short)."""
     P = S.P
     fface = -1
     for _ in range(32):
-        if ea >= 0 and kind != INTERIOR and _too_short(P, ea, eb):
-            # a boundary edge a millionth of its coordinates long (the refinement goes
-            # on near an input angle below the criteria): rounding would put its
-            # midpoint visibly off the edge; give up instead
+        if ea >= 0 and _too_short(P, ea, eb, floor2, kind != INTERIOR):
+            # the edge to split is below the resolution floor, or a boundary edge a
+            # millionth of its coordinates long (rounding would put its midpoint
+            # visibly off the edge): the refinement goes on near an input angle below
+            # the criteria; give up instead
             STATS[5] += 1
+            STATS[8] += 1
             return FAILED
         P[v, 0] = x
         P[v, 1] = y
@@ -1730,6 +1737,13 @@ def _place(S, W, CT, B, v, x, y, z, t, kind, ea, eb, fac, midpoint_faces, STATS)
         fac = B.FM[f] - 1
         t = f >> 2
         done = False
+        if _too_short(P, a, b, floor2, False) and _too_short(P, b, c, floor2, False) and \
+                _too_short(P, c, a, floor2, False):
+            # every edge of the subface below the floor: its circumcentre and its
+            # midpoints would be closer than half the floor to its vertices
+            STATS[5] += 1
+            STATS[8] += 1
+            return FAILED
         if (midpoint_faces & 1) == 0:
             tri_circumcenter(P, a, b, c, B.CC)
             # the rounded circumcentre strictly inside the subface in the facet's
@@ -1772,12 +1786,13 @@ def _place(S, W, CT, B, v, x, y, z, t, kind, ea, eb, fac, midpoint_faces, STATS)
 
 @njit(refcount=False)
 def improve_target(S, W, CT, B, s, w0, w1, w2, w3, nv, max_v, tries_left, stamp,
-                   midpoint_faces, OUTT, STATS):
+                   midpoint_faces, OUTT, STATS, floor2):
     """The Backward-LE-Delaunay-Improvement of target slot s (vertices w0..w3): while
     it exists, insert the midpoint of the greatest terminal edge of 3D-LEPP(s)
     (lepp.lepp_terminal, boundary treatment by _place), at most `tries_left`
     insertions and up to vertex count max_v.  New vertices are nv, nv + 1, ...  The
     new tetrahedra of every insertion are appended to OUTT (OUTT[0] holds the count).
+    No edge shorter than sqrt(floor2) is split (the resolution floor, _too_short).
 
     Returns (code, nv, tries used, stamp): code OK (t is gone), BUDGET (max_v reached),
     PAUSE (tries used up or OUTT nearly full: the caller drains it and may call again),
@@ -1820,7 +1835,7 @@ def improve_target(S, W, CT, B, s, w0, w1, w2, w3, nv, max_v, tries_left, stamp,
         S.ID[nv] = nv - 1
         code = _place(S, W, CT, B, nv, 0.5 * (S.P[a, 0] + S.P[c, 0]),
                       0.5 * (S.P[a, 1] + S.P[c, 1]), 0.5 * (S.P[a, 2] + S.P[c, 2]), t, kind,
-                      a, c, fac, midpoint_faces, STATS)
+                      a, c, fac, midpoint_faces, STATS, floor2)
         if code == FULL or code == NEED_WORK or code == ENCROACHED:
             return code, nv, tries, stamp
         if code != OK:
