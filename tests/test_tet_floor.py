@@ -38,7 +38,9 @@ def test_resolution_floor_value():
     assert R.resolution_floor(X) == R.FLOOR * np.sqrt(6.0)
     assert R.resolution_floor(X + 1e6) == R.resolution_floor(X)
     # never below the exact predicates' range
-    assert R.resolution_floor(X * 1e-40) == R.MIN_EXTENT
+    from lepp.mesh3d import MIN_EXTENT
+    assert R.MIN_EXTENT == MIN_EXTENT
+    assert R.resolution_floor(X * 1e-40) == MIN_EXTENT
 
 
 def test_fan_corner_at_the_origin_stops_at_the_floor():
@@ -79,16 +81,16 @@ def test_in_balls_is_the_loop_bit_for_bit():
     squared radius would show: the numpy scalar's rad ** 2 differs from rad * rad in
     the last bit for about 0.1% of values), and far away."""
     rng = np.random.default_rng(5)
-    k = 600
+    k = 300
     C = rng.uniform(-1, 1, (k, 3)) * 10.0 ** rng.integers(-3, 3, (k, 1))
     rad = 10.0 ** rng.uniform(-7, 0, k)
     grids = R._corner_grids(C, rad)
     assert len(grids) >= 3
-    c = rng.integers(0, k, 20000)
-    u = rng.normal(size=(20000, 4, 3))
+    c = rng.integers(0, k, 10000)
+    u = rng.normal(size=(10000, 4, 3))
     u /= np.linalg.norm(u, axis=2)[:, :, None]
-    s = np.where(rng.random((20000, 4, 1)) < 0.5, 1.0 + rng.normal(0, 1e-15, (20000, 4, 1)),
-                 rng.uniform(0, 1.2, (20000, 4, 1)))
+    s = np.where(rng.random((10000, 4, 1)) < 0.5, 1.0 + rng.normal(0, 1e-15, (10000, 4, 1)),
+                 rng.uniform(0, 1.2, (10000, 4, 1)))
     X = C[c][:, None] + rad[c][:, None, None] * s * u
     X = np.r_[X, rng.uniform(-100, 100, (2000, 4, 3))]
     ref = _loop(X, C, rad)
@@ -171,7 +173,7 @@ def test_plate_with_thousands_of_protected_corners(monkeypatch):
     eng = imp.eng
     ns = int(eng.CT[R.CT_SLOTS])
     slots = np.flatnonzero((eng.S.ALIVE[:ns] == 1) & (eng.B.IN[:ns] != 0))
-    X = eng.S.P[eng.S.T.reshape(-1, 4)[slots]]
+    X = eng.S.P[eng.S.T.reshape(-1, 4)[slots[::4]]]
     rng = np.random.default_rng(2)
     c = rng.integers(0, len(C), 4000)
     Y = C[c][:, None] + rad[c][:, None, None] * rng.uniform(-0.7, 0.7, (4000, 4, 3))

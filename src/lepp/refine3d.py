@@ -21,7 +21,6 @@ import numpy as np
 
 from ._codes import OK, FULL, NEED_WORK, PAUSE, BUDGET, ENCROACHED
 from .errors import InputError
-from .mesh3d import MIN_EXTENT
 from .predicates import orient3d
 from .tetmesh import TetMesh
 from .tet.mesh import (INF, FIRST, OUT, CT_SIZE, CT_SLOTS, CT_NEED, TetState, new_work, grow,
@@ -33,6 +32,7 @@ from .tet import queue as Q
 Q_EDGES = np.array([0.05, 0.1, 0.2])            # trace classes of q (paper figure 13)
 D_EDGES = np.array([10.0, 20.0])                # trace classes of the smallest dihedral
 FLOOR = 1e-12     # resolution floor / the points' diameter (resolution_floor)
+MIN_EXTENT = 1e-45   # mesh3d.MIN_EXTENT (the exact predicates' range; layers: no import)
 
 
 def _faces_of(T4):
