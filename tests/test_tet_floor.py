@@ -1,8 +1,6 @@
 """The 3D improvement's resolution floor (refine3d.resolution_floor, tet/improve.py
 _too_short) and the grid index of the protected corners (refine3d._in_balls,
 _corner_grids), issue 14."""
-import time
-
 import numpy as np
 
 import lepp
@@ -164,9 +162,9 @@ def strip_plate(n, h=0.2):
 
 def test_plate_with_thousands_of_protected_corners(monkeypatch):
     """strip_plate(500): 1,996 protected corners.  The grid query gives the loop's
-    result on the mesh's tetrahedra and on small tetrahedra about the corners, and is
-    much faster (measured in a run of that plate, 20,000 vertices: 142 s in the loop,
-    1.4 s with the grid, 6,527 calls)."""
+    result on the mesh's tetrahedra and on small tetrahedra about the corners (measured
+    in a run of that plate, 20,000 vertices: 142 s in the loop, 1.4 s with the grid,
+    6,527 calls)."""
     imp = _plate_improver(monkeypatch, 500)
     C, rad = imp.protect
     assert len(C) > 1500
@@ -178,25 +176,14 @@ def test_plate_with_thousands_of_protected_corners(monkeypatch):
     c = rng.integers(0, len(C), 4000)
     Y = C[c][:, None] + rad[c][:, None, None] * rng.uniform(-0.7, 0.7, (4000, 4, 3))
     X = np.r_[X, Y]
-    t0 = time.perf_counter()
     ref = _loop(X, C, rad)
-    t1 = time.perf_counter()
     got = R._in_balls(X, C, imp.protect_grid)
-    t2 = time.perf_counter()
     assert ref.sum() > 1000
     assert np.array_equal(ref, got)
     # per call on batches of 32 slots (the driver's batches are the new tetrahedra of
-    # one insertion)
-    b = X[:320].reshape(10, 32, 4, 3)
-    t3 = time.perf_counter()
-    for x in b:
-        _loop(x, C, rad)
-    t4 = time.perf_counter()
-    for x in b:
-        R._in_balls(x, C, imp.protect_grid)
-    t5 = time.perf_counter()
-    assert t2 - t1 < 0.2 * (t1 - t0) and t5 - t4 < 0.2 * (t4 - t3), (t1 - t0, t2 - t1,
-                                                                        t4 - t3, t5 - t4)
+    # one insertion); the speed is a benchmark's matter (docs/benchmarks.md), not a test's
+    for x in X[:320].reshape(10, 32, 4, 3):
+        assert np.array_equal(_loop(x, C, rad), R._in_balls(x, C, imp.protect_grid))
 
 
 def test_protected_in_a_run_is_the_loop(monkeypatch):
