@@ -1,11 +1,14 @@
 """Smallest dihedral angle of lepp's improvement per test input (issue 14's target list).
 
-    python benchmarks/bench_tet_targets.py [name,name,...] [min_dihedral]
+    python benchmarks/bench_tet_targets.py [name,name,...] [min_dihedral] [--no-merge]
 
 PLCs of tests/plc3d_shapes.py (stl_block_hole: an STL-like CAD part of 208 triangle
-facets) with max_volume = volume / 3000, a triangulated spheroid of
+facets; stl_bracket: an L-bracket of 1,120, two round holes of 128 sides, a fillet of
+thin strips) with max_volume = volume / 3000, a triangulated spheroid of
 2,400 facets, a torus of 2,400 facets, and the paper's 62-point spheroid (its hull);
-each result through the independent PLC checker (tet/check.py, delaunay=False).
+each result through the independent PLC checker (tet/check.py, delaunay=False; the
+coplanar facets lepp merged, report["merged_facets"], checked as one facet each).
+--no-merge: every facet as given (merge_coplanar=False, TetGen's -M).
 Single runs; the first includes numba compilation.
 """
 import os
@@ -29,9 +32,12 @@ cases = {"lblock": Z.lblock, "cavity": Z.box_with_cavity, "two_regions": Z.two_r
          "tunnel": Z.tunnel_block, "schoenhardt": Z.schoenhardt,
          "rotated_lblock": Z.rotated_lblock, "rotated_tunnel": Z.rotated_tunnel,
          "hex_prism": Z.hex_prism, "bumpy_sphere": Z.bumpy_sphere,
-         "spheroid_2400": sph_surface, "torus_2400": tor, "stl_block_hole": Z.stl_block_hole}
-names = sys.argv[1].split(",") if len(sys.argv) > 1 else list(cases) + ["spheroid62"]
-ang = float(sys.argv[2]) if len(sys.argv) > 2 else 15.0
+         "spheroid_2400": sph_surface, "torus_2400": tor, "stl_block_hole": Z.stl_block_hole,
+         "stl_bracket": Z.stl_bracket}
+argv = [a for a in sys.argv[1:] if a != "--no-merge"]
+merge = None if len(argv) == len(sys.argv) - 1 else False
+names = argv[0].split(",") if len(argv) > 0 else list(cases) + ["spheroid62"]
+ang = float(argv[1]) if len(argv) > 1 else 15.0
 for name in names:
     t = time.perf_counter()
     if name == "spheroid62":
@@ -39,10 +45,13 @@ for name in names:
         chk = "-"
     else:
         kw, vol = cases[name]()
-        m = lepp.tetrahedralize(**kw, min_dihedral=ang, max_volume=vol / 3000)
+        m = lepp.tetrahedralize(**kw, min_dihedral=ang, max_volume=vol / 3000,
+                                merge_coplanar=merge)
+        groups = (m.report.get("merged_facets") or {}).get("groups")
         try:
             check_plc_tetmesh(m.points, m.tets, m.neighbors, kw["vertices"], kw["facets"],
-                              volume=vol, holes=kw.get("holes"), delaunay=False)
+                              volume=vol, holes=kw.get("holes"), delaunay=False,
+                              coplanar=groups)
             chk = "pass"
         except Exception as e:
             chk = "FAIL " + str(e)[:60]

@@ -185,3 +185,105 @@ def stl_block_hole(n=48, r=0.3):
         F += [[j, i, i + m], [j, i + m, j + m]]
     F = np.asarray(F, np.int64).tolist()
     return dict(vertices=V, facets=F), 2.0 - 0.5 * n * r * r * np.sin(2 * np.pi / n)
+
+
+def _stl_face(V, outer, holes, normal):
+    """Triangles of one flat face of an STL-like part: the polygon `outer` (vertex
+    indices into V, a ring) with hole rings `holes`, triangulated in its plane by a
+    constrained Delaunay triangulation without Steiner points, each triangle oriented
+    so that its normal points along `normal` (outward)."""
+    import lepp
+    normal = np.asarray(normal, float)
+    k = int(np.argmax(np.abs(normal)))
+    ij = [(k + 1) % 3, (k + 2) % 3]
+    rings = [list(outer)] + [list(h) for h in holes]
+    ids = np.array([v for r in rings for v in r])
+    uv = V[ids][:, ij]
+    seg, off = [], 0
+    for r in rings:
+        seg += [[off + q, off + (q + 1) % len(r)] for q in range(len(r))]
+        off += len(r)
+    seeds = [V[h][:, ij].mean(axis=0) for h in holes] or None
+    m = lepp.triangulate(uv, seg, holes=seeds)
+    assert len(m.points) == len(uv), "a face needed Steiner points"
+    T = ids[m.triangles.astype(np.int64)]
+    nrm = np.cross(V[T[:, 1]] - V[T[:, 0]], V[T[:, 2]] - V[T[:, 0]])
+    flip = nrm @ normal < 0
+    T[flip] = T[flip][:, [0, 2, 1]]
+    return T.tolist()
+
+
+def stl_bracket(n=128, k=16):
+    """An STL-like CAD part of 1,120 triangle facets (n = 128, k = 16): an L-bracket
+    (profile in the xz-plane extruded along y in [0, 2]: a base plate 4 x 0.4 and a
+    flange 0.4 x 3) with a fillet of radius 0.5 in the inner corner (k thin strips, two
+    triangles each, 2 long and 0.05 wide; neighbours at 174.4 degrees), a 45 degree
+    chamfer of 0.1 on the flange's outer top edge, and two round holes of n sides
+    (radius 0.35): a vertical one through the base at (2.5, 1) and a horizontal one
+    through the flange at (y, z) = (1, 2).  Every flat face is a constrained Delaunay
+    triangulation without Steiner points (thin fan triangles from the corners to the
+    holes' polygons), every hole wall 2 n thin triangles.  Input dihedral angles 90
+    degrees and more (135 at the chamfer, 174.4 between fillet strips, 180 - 360 / n
+    between wall strips).  Returns (tetrahedralize keyword arguments, volume)."""
+    r, rad = 0.35, 0.5
+    th = np.pi * (1.5 - 0.5 * np.arange(k + 1) / k)        # 270 down to 180 degrees
+    arc = np.c_[0.9 + rad * np.cos(th), 0.9 + rad * np.sin(th)]
+    prof = np.r_[[(0.0, 0.0), (4.0, 0.0), (4.0, 0.4)], arc,
+                 [(0.4, 3.0), (0.1, 3.0), (0.0, 2.9)]]       # counter-clockwise in (x, z)
+    m = len(prof)
+    V = [np.c_[prof[:, 0], np.zeros(m), prof[:, 1]], np.c_[prof[:, 0], np.full(m, 2.0),
+                                                        prof[:, 1]]]
+    a = 2 * np.pi * np.arange(n) / n
+    c, s = r * np.cos(a), r * np.sin(a)
+    hb = 2 * m                                   # base hole: bottom ring, top ring
+    V += [np.c_[2.5 + c, 1 + s, np.zeros(n)], np.c_[2.5 + c, 1 + s, np.full(n, 0.4)]]
+    hf = hb + 2 * n                              # flange hole: x = 0 ring, x = 0.4 ring
+    V += [np.c_[np.zeros(n), 1 + c, 2 + s], np.c_[np.full(n, 0.4), 1 + c, 2 + s]]
+    V = np.concatenate(V)
+    F = []
+    # the two sides y = 0 and y = 2 (the profile)
+    F += _stl_face(V, range(m), [], (0, -1, 0))
+    F += _stl_face(V, range(m, 2 * m), [], (0, 1, 0))
+    # the extruded profile edges: a strip of two triangles each, except the faces with
+    # a hole (bottom z = 0, edge 0; base top z = 0.4, edge 2; flange inner x = 0.4,
+    # edge 3 + k; back x = 0, edge m - 1)
+    base_hole_b = list(range(hb, hb + n))
+    base_hole_t = list(range(hb + n, hb + 2 * n))
+    fl_hole_o = list(range(hf, hf + n))
+    fl_hole_i = list(range(hf + n, hf + 2 * n))
+    for e in range(m):
+        p, q = e, (e + 1) % m
+        d = prof[q] - prof[p]
+        nrm = (d[1], 0.0, -d[0])
+        quad = [p, q, q + m, p + m]
+        if e == 0:
+            F += _stl_face(V, quad, [base_hole_b], nrm)
+        elif e == 2:
+            F += _stl_face(V, quad, [base_hole_t], nrm)
+        elif e == 3 + k:
+            F += _stl_face(V, quad, [fl_hole_i], nrm)
+        elif e == m - 1:
+            F += _stl_face(V, quad, [fl_hole_o], nrm)
+        else:
+            T = [[p, q, q + m], [p, q + m, p + m]]
+            F += _orient(V, T, nrm)
+    # the hole walls (normals towards the hole's axis)
+    for i in range(n):
+        j = (i + 1) % n
+        am = np.pi * (2 * i + 1) / n
+        F += _orient(V, [[hb + i, hb + j, hb + n + j], [hb + i, hb + n + j, hb + n + i]],
+                     (-np.cos(am), -np.sin(am), 0.0))
+        F += _orient(V, [[hf + i, hf + j, hf + n + j], [hf + i, hf + n + j, hf + n + i]],
+                     (0.0, -np.cos(am), -np.sin(am)))
+    F = np.asarray(F, np.int64)
+    X = V[F]
+    vol = float(np.einsum("ij,ij->i", X[:, 0], np.cross(X[:, 1], X[:, 2])).sum() / 6.0)
+    return dict(vertices=V, facets=F.tolist()), vol
+
+
+def _orient(V, T, normal):
+    T = np.asarray(T, np.int64)
+    nrm = np.cross(V[T[:, 1]] - V[T[:, 0]], V[T[:, 2]] - V[T[:, 0]])
+    flip = nrm @ np.asarray(normal, float) < 0
+    T[flip] = T[flip][:, [0, 2, 1]]
+    return T.tolist()

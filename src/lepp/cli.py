@@ -94,6 +94,10 @@ def _print_summary3d(mesh, seconds, out=None):
     if st:
         print(f"steiner        {st['segments']} on edges, {st['facets']} on facets, "
               f"{st['interior']} inside", file=out)
+    mf = mesh.report.get("merged_facets")
+    if mf and mf["count"]:
+        print(f"merged         {mf['facets']} coplanar input facets into {mf['count']} "
+              "facets (--no-merge: as given)", file=out)
     ex = mesh.report.get("exempt") or {}
     d, f = ex.get("dihedral_angles") or {}, ex.get("facet_angles") or {}
     if d.get("count") or f.get("count") or ex.get("tets") or ex.get("surface_keep"):
@@ -143,7 +147,7 @@ def cmd_mesh3d(args):
         **d, min_dihedral=args.min_dihedral, min_quality=args.min_quality,
         max_volume=args.max_volume, max_vertices=args.max_vertices,
         variant=args.variant or "ordered", surface=args.surface, optimize=args.optimize,
-        progress=bool(progress))
+        merge_coplanar=False if args.no_merge else None, progress=bool(progress))
     dt = time.perf_counter() - t0
     if not args.quiet:
         _print_summary3d(mesh, dt)
@@ -173,6 +177,8 @@ def cmd_mesh(args):
                        ("max_volume", "--max-volume")):
         if getattr(args, name) is not None:
             raise InputError(f"{flag} is a 3D option; {args.input} is a 2D input")
+    if args.no_merge:
+        raise InputError(f"--no-merge is a 3D option; {args.input} is a 2D input")
     _check_output(args.output)
     _check_output(args.plot)
     pslg = _load_input(args.input)
@@ -306,6 +312,10 @@ def main(argv=None):
                    help="3D: refine the surface too, or keep it (no point on facets/edges)")
     m.add_argument("--no-optimize", dest="optimize", action="store_false", default=True,
                    help="3D: the paper's algorithm alone, no sliver removal")
+    m.add_argument("--no-merge", action="store_true", default=False,
+                   help="3D: mesh every input facet as given (as TetGen's -M); by default "
+                   "neighbouring coplanar facets of one marker are merged (not with "
+                   "--surface keep)")
     m.add_argument("--plot", help="also write a picture (.svg or .png)")
     m.add_argument("--progress", dest="progress", action="store_true", default=None,
                    help="progress bar on stderr (tqdm if installed; default: when stderr "

@@ -112,7 +112,8 @@ def tetrahedralize(points=None, facets=None, *, holes=None, regions=None, facet_
                    min_quality=None, min_dihedral=None, max_radius_edge=None,
                    max_volume=None, size=None, max_vertices=None, variant="ordered",
                    optimize=True, trace=False, surface="refine", max_steiner=None,
-                   planar_tol=1e-8, progress=False, _capacity=None, vertices=None):
+                   planar_tol=1e-8, merge_coplanar=None, progress=False, _capacity=None,
+                   vertices=None):
     """The Delaunay tetrahedralization of a point set, or a conforming Delaunay
     tetrahedralization of a PLC.
 
@@ -141,6 +142,29 @@ def tetrahedralize(points=None, facets=None, *, holes=None, regions=None, facet_
               fixed surface forbids); the surface triangles stay those of the input.
     max_steiner  the Steiner point budget (default 20 n + 10000); exceeding it gives
               ``complete=False`` and ``report["reason"]``.
+    planar_tol  a facet's vertices must lie within planar_tol x its bounding-box
+              diagonal of its plane (lepp.plc.validate; relative, as TetGen's -T).
+    merge_coplanar  None (default): True with surface="refine", False with "keep".
+              True or a relative tolerance (True: planar_tol): neighbouring facets
+              (single rings without holes, the same marker, sharing an edge of exactly
+              two facets) are meshed as one facet when every vertex of the group lies
+              within tolerance x the group's bounding-box diagonal of the first facet's
+              plane (lepp.plc.validate), as TetGen does unless -M.  With the default
+              1e-8 that is an angle of about 1e-8 radians (6e-7 degrees) between
+              neighbours: faces rounded after a rotation merge (their vertices are off
+              by about 1e-16 of the size), a bend of 179 degrees (1 degree: 0.017 of
+              the size) never.  A triangulated flat face (an STL export) then loses its
+              thin fan triangles, which would otherwise bound the dihedral angles
+              reachable (their edges are input edges); the diagonals of the user's
+              triangulation are not mesh edges, its vertices stay.  Facets of different
+              markers never merge, so face markers are kept.  False: every facet as
+              given (TetGen's -M).  With surface="keep" the user's triangles are the
+              surface: asking for both is an InputError.  ``report["merged_facets"]``
+              {count (groups), facets (input facets in them), groups [[input facet,
+              ...], ...] sorted}: each group is named by its smallest input facet, and
+              every facet id the report gives (``face_facets``, ``missing_facets``,
+              the exempt ``corners``) is an input facet id, for a merged facet that
+              smallest member.
     progress  a one-line progress bar on stderr (tqdm when installed, else a plain line):
               the Delaunay tetrahedralization, boundary recovery, then the improvement
               (vertices, targets queued) and sliver removal (passes).  It does not
@@ -181,27 +205,43 @@ def tetrahedralize(points=None, facets=None, *, holes=None, regions=None, facet_
         if points is not None:
             raise InputError("give points or vertices, not both")
         points = vertices
+    if surface == "keep" and merge_coplanar is not None and merge_coplanar is not False:
+        raise InputError("merge_coplanar with surface='keep': the kept surface is the "
+                         "input's facets as given (merging would drop their edges)")
+    if merge_coplanar is None:
+        merge_coplanar = surface == "refine"
+    if not (isinstance(merge_coplanar, (bool, np.bool_)) or
+            (isinstance(merge_coplanar, (int, float, np.floating, np.integer)) and
+             np.isfinite(merge_coplanar) and merge_coplanar > 0)):
+        raise InputError(f"merge_coplanar must be None, True, False or a tolerance > 0, "
+                         f"got {merge_coplanar!r}")
+    if not isinstance(merge_coplanar, (bool, np.bool_)):
+        merge_coplanar = float(merge_coplanar)
+    else:
+        merge_coplanar = bool(merge_coplanar)
+    planar = (planar_tol, merge_coplanar)
     if not progress:
         return _tetrahedralize(points, facets, holes, regions, facet_markers, surface,
-                               max_steiner, planar_tol, _capacity, quality)
+                               max_steiner, planar, _capacity, quality)
     from .refine3d import Progress3
     bar = Progress3()
     quality["progress"] = bar
     try:
         return _tetrahedralize(points, facets, holes, regions, facet_markers, surface,
-                               max_steiner, planar_tol, _capacity, quality)
+                               max_steiner, planar, _capacity, quality)
     finally:
         bar.close()
 
 
 def _tetrahedralize(points, facets, holes, regions, facet_markers, surface, max_steiner,
-                    planar_tol, _capacity, quality):
+                    planar, _capacity, quality):
     bar = quality.get("progress") or None
     if facets is not None:
         return _tetrahedralize_plc(points, facets, holes=holes, regions=regions,
                                    facet_markers=facet_markers, surface=surface,
-                                   max_steiner=max_steiner, planar_tol=planar_tol,
-                                   _capacity=_capacity, quality=quality)
+                                   max_steiner=max_steiner, planar_tol=planar[0],
+                                   merge_coplanar=planar[1], _capacity=_capacity,
+                                   quality=quality)
     if holes is not None or regions is not None or facet_markers is not None:
         raise InputError("holes, regions and facet_markers need facets")
     X = _as_points(points)
@@ -240,7 +280,7 @@ def _wants_improvement(quality):
 
 
 def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surface,
-                        max_steiner, planar_tol, _capacity, quality):
+                        max_steiner, planar_tol, _capacity, quality, merge_coplanar=False):
     """tetrahedralize with facets: validate, Delaunay of the vertices, recovery
     (tet/recover.Conformer), carving (tet/recover.carve)."""
     import time
@@ -250,7 +290,14 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
         raise InputError(f"surface must be 'refine' or 'keep', got {surface!r}")
     t0 = time.perf_counter()
     plc = validate(vertices, facets, facet_markers=facet_markers, holes=holes,
-                   regions=regions, planar_tol=planar_tol)
+                   regions=regions, planar_tol=planar_tol, merge_coplanar=merge_coplanar)
+    # every facet id reported is an input facet id: a merged facet is named by its
+    # smallest member (lepp.plc.validate's input_facets: input facet -> PLC facet)
+    inf = np.asarray(plc.input_facets, np.int64)
+    first_in = np.full(plc.n_facets, -1, np.int64)
+    first_in[inf[::-1]] = np.arange(len(inf) - 1, -1, -1)
+    groups = [np.flatnonzero(inf == f).tolist() for f in range(plc.n_facets)]
+    groups = sorted(g for g in groups if len(g) > 1)
     t1 = time.perf_counter()
     V_in = np.asarray(vertices, np.float64).reshape(-1, 3)
     n_in = len(V_in)
@@ -350,17 +397,19 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
     report = {"n_input": n_in, "n_tets": len(T), "n_faces": len(faces),
               "steiner": {"segments": int(np.sum(kinds == 0)), "facets": int(np.sum(kinds == 1)),
                           "interior": int(np.sum(kinds == 2))},
-              "rounds": con.rounds, "face_facets": fac.astype(np.int32),
+              "rounds": con.rounds, "face_facets": first_in[fac].astype(np.int32),
               "flat_tets": flat,
               "seconds": {"validate": t1 - t0, "delaunay": t2 - t1, "recover": t3 - t2,
                           "carve": t4 - t3}}
     if plc.report.get("duplicates"):
         report["duplicates"] = dict(plc.report["duplicates"])
-    inf = np.asarray(plc.input_facets, np.int64)
+    if merge_coplanar is not False:
+        report["merged_facets"] = {"count": len(groups),
+                                   "facets": int(sum(len(g) for g in groups)),
+                                   "groups": groups}
 
     def in_facet(f):
-        i = np.flatnonzero(inf == f)
-        return int(i[0]) if len(i) else int(f)
+        return int(first_in[f])
     dih, fa = small["dihedral"], small["facet"]
     report["exempt"] = {
         "dihedral_angles": {"count": len(dih), "smallest": min((x for *_, x in dih),
@@ -376,9 +425,7 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
         report["reason"] = con.reason
         report["missing_segments"] = [(int(first[a]), int(first[b]))
                                       for a, b in con.missing_segments]
-        report["missing_facets"] = [int(np.flatnonzero(plc.input_facets == f)[0])
-                                    if np.any(plc.input_facets == f) else int(f)
-                                    for f in con.missing_facets]
+        report["missing_facets"] = [in_facet(f) for f in con.missing_facets]
     trace_out = None
     if improved is not None:
         imp = dict(improved.report)
@@ -399,8 +446,12 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
         # not axis-parallel defeats it, say so instead of returning a mesh that looks right
         from .tet.check import check_plc_tetmesh, TetCheckError
         try:
+            # against the merged PLC: the checker rebuilds each merged facet from the
+            # user's facets of its group (tet/check.py, ``coplanar``)
             check_plc_tetmesh(points_out, T, NBo, V_in, facets, holes=holes,
-                              merged=report.get("duplicates"), delaunay=False)
+                              merged=report.get("duplicates"), delaunay=False,
+                              coplanar=groups,
+                              coplanar_tol=_merge_tol(merge_coplanar, planar_tol))
         except TetCheckError as e:
             complete = False
             report["reason"] = f"the quality improvement lost conformity to the PLC: {e}"
@@ -408,6 +459,11 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
     return TetMesh(points=points_out, tets=T, neighbors=NBo, faces=faces,
                    face_markers=markers, tet_attributes=attrs, complete=complete,
                    report=report, trace=trace_out)
+
+
+def _merge_tol(merge_coplanar, planar_tol):
+    """The relative tolerance lepp.plc.validate merged with."""
+    return planar_tol if merge_coplanar is True else float(merge_coplanar)
 
 
 def _improve_plc(plc, P, tets, inside, face_facet, quality, reg_vol=None,

@@ -34,8 +34,9 @@ vertices, facets or edges; ``items`` holds their indices):
 (single rings, no holes, the same marker, sharing an edge of exactly two facets in
 opposite directions) into one facet when all their vertices lie within the tolerance
 (``planar_tol`` for True) x the merged facet's diagonal of the first facet's plane;
-the merged facet's rings are the loops of its boundary edges, and regions enclosed by
-them but not covered by the facets are facet holes (``report["merged_facets"]``).
+the merged facet's rings are the loops of its boundary edges (and its vertices on no
+boundary edge, as one-vertex rings), and regions enclosed by them but not covered by
+the facets are facet holes (``report["merged_facets"]``).
 """
 import time
 from typing import NamedTuple
@@ -436,7 +437,11 @@ def _merge_coplanar(P, facets, markers, tol):
         de = np.concatenate([ring_edges(facets[x][0][0]) for x in members])
         fwd = set(map(tuple, de.tolist()))
         bnd = [e for e in map(tuple, de.tolist()) if (e[1], e[0]) not in fwd]
-        out.append((_loops(bnd), "auto"))
+        # vertices inside the merged facet (on none of its boundary edges) stay, as
+        # one-vertex rings (points of the facet)
+        on_b = {v for e in bnd for v in e}
+        inner = sorted(set(de.reshape(-1).tolist()) - on_b)
+        out.append((_loops(bnd) + [np.array([v], np.int64) for v in inner], "auto"))
         mk.append(markers[members[0]])
     return out, np.array(mk, np.int64), group, merged
 
@@ -610,7 +615,9 @@ def _general_facets(P, listed, rep, tol, already=False):
             rings = [_clean_ring(rep[r]) for r in rings]
         fc = _Facet(rings, None if auto else h)
         fc.auto_holes = auto
-        allv = _plane_of(P, f, fc, tol)
+        # a merged facet is as planar as _merge_coplanar's tolerance asked (its own
+        # test, against the first facet's plane): not tested again here
+        allv = _plane_of(P, f, fc, np.inf if auto else tol)
         T, S = _triangulate_facet(P, f, fc, allv)
         rings_all.extend(fc.rings)
         frings.append(len(rings_all))

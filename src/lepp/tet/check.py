@@ -771,7 +771,8 @@ def _triangle_facets(V, TF, ids, faces, A, B, C, cen, area, on_boundary, covered
 
 
 def check_plc_tetmesh(points, tets, neighbors, vertices, facets, *, volume=None,
-                      holes=None, merged=None, rel_tol=1e-9, delaunay=True):
+                      holes=None, merged=None, rel_tol=1e-9, delaunay=True,
+                      coplanar=None, coplanar_tol=1e-8):
     """Check a tetrahedralization of a PLC; raises TetCheckError on a violation.
 
     On top of check_tetmesh (orientation, conformity, neighbours, a boundary that closes
@@ -788,6 +789,18 @@ def check_plc_tetmesh(points, tets, neighbors, vertices, facets, *, volume=None,
     on a facet or edge may be off it by rounding: "in the plane" and "on the line" are
     within rel_tol times the PLC's diameter (near the ends of an edge: and within rounding
     of their own scale, _on_edge).  Returns a dict of statistics.
+
+    ``coplanar``: groups of facet indices (lists of 2+) that the mesher was allowed to
+    mesh as one facet each (coplanar neighbours merged, as TetGen does; then an edge
+    between two facets of a group need not be a mesh edge).  The checker does not take
+    the mesher's merged facet: it rebuilds it from the group's own facets.  A group must
+    be coplanar: every vertex of its facets within ``coplanar_tol`` x the group's
+    bounding-box diagonal (and rounding) of the plane of its first facet, the one of
+    smallest index, as lepp.plc.validate merges (else TetCheckError
+    "coplanar"); (9) is then checked for the group as a whole: the mesh faces within
+    (rel_tol x the PLC's diameter + that distance) of the group's plane whose centroid
+    lies in one of the group's facets must have the sum of the facets' areas; (11)
+    skips only the ring edges used by exactly two facets, both in the same group.
     """
     P = np.ascontiguousarray(np.asarray(points, np.float64))
     V = np.asarray(vertices, np.float64).reshape(-1, 3)
@@ -816,43 +829,105 @@ def check_plc_tetmesh(points, tets, neighbors, vertices, facets, *, volume=None,
     else:
         flist = list(facets)
     bad_area = []
+    groups = [sorted({int(x) for x in g}) for g in (coplanar or [])]
+    in_group = {}
+    for gi, g in enumerate(groups):
+        for x in g:
+            if not 0 <= x < len(flist) or x in in_group:
+                raise TetCheckError("coplanar", f"coplanar group {gi}: facet {x} is out of "
+                                    "range or in two groups")
+            in_group[x] = gi
+    inner = {}           # group -> its inner edges
+    if groups:
+        # an edge used by exactly two facets, both of one group, lies inside the group's
+        # merged facet: it need not be a union of mesh edges (11)
+        users = {}
+        for fi, f in enumerate(flist):
+            for r in _facet_rings(f)[0]:
+                pr = list(zip(r, r[1:] + r[:1])) if len(r) >= 3 else \
+                    ([tuple(r)] if len(r) == 2 else [])
+                for a, b in pr:
+                    users.setdefault((min(a, b), max(a, b)), []).append(fi)
+        inner = {e: in_group[fs[0]] for e, fs in users.items()
+                 if len(fs) == 2 and fs[0] != fs[1] and fs[0] in in_group and
+                 in_group[fs[0]] == in_group.get(fs[1])}
+        del users
     tri = [i for i, f in enumerate(flist) if not isinstance(f, dict) and
-           np.asarray(f).ndim == 1 and len(f) == 3]
+           np.asarray(f).ndim == 1 and len(f) == 3 and i not in in_group]
     done = set()
     if len(tri) > 50:
         done = _triangle_facets(V, np.array([flist[i] for i in tri], np.int64),
                                 np.array(tri), faces, A, B, C, cen, area, on_boundary,
                                 covered, tol, diam)
-    for fi, f in enumerate(flist):
-        if fi in done:
+    # the units checked one by one: a facet not in a group, or a whole group
+    units = [[fi] for fi in range(len(flist)) if fi not in done and fi not in in_group]
+    units += groups
+    for unit in units:
+        fi = unit[0] if len(unit) == 1 else f"group {unit[:8]}" + ("..." * (len(unit) > 8))
+        members = []
+        for x in unit:
+            rings = [r for r in _facet_rings(flist[x])[0] if len(r) >= 3]
+            if rings:
+                members.append([V[r] for r in rings])
+        if not members:
             continue
-        rings, _ = _facet_rings(f)
-        rings = [r for r in rings if len(r) >= 3]
-        if not rings:
-            continue
-        R = [V[r] for r in rings]
-        nrm = sum(np.cross(Q, np.roll(Q, -1, axis=0)).sum(axis=0) for Q in R[:1])
+        # the plane: that of the first ring of the first facet (of the group's smallest
+        # index), through its first vertex
+        Q0 = members[0][0]
+        nrm = np.cross(Q0, np.roll(Q0, -1, axis=0)).sum(axis=0)
         nrm = nrm / np.linalg.norm(nrm)
-        o = R[0][0]
+        o = Q0[0]
         k = int(np.argmax(np.abs(nrm)))
         ij = [(k + 1) % 3, (k + 2) % 3]
-        allv = np.concatenate(R)
-        flo, fhi = allv.min(axis=0) - tol, allv.max(axis=0) + tol
+        allv = np.concatenate([Q for R in members for Q in R])
+        ftol = tol
+        if len(unit) > 1:
+            dev = float(np.abs((allv - o) @ nrm).max())
+            gdiam = float(np.linalg.norm(allv.max(axis=0) - allv.min(axis=0)))
+            if dev > coplanar_tol * gdiam + 8 * _U * float(np.abs(allv).max()):
+                raise TetCheckError("coplanar", f"coplanar group {unit[:8]}: a vertex lies "
+                                    f"{dev!r} from the plane of its first facet (more "
+                                    f"than coplanar_tol={coplanar_tol:g} x {gdiam!r})",
+                                    list(unit))
+            ftol = tol + dev
+        flo, fhi = allv.min(axis=0) - ftol, allv.max(axis=0) + ftol
         if by_lo is None:
             by_lo = [np.argsort(lo[:, x], kind="stable") for x in range(3)]
             lo_sorted = [lo[by_lo[x], x] for x in range(3)]
         cand = _window(by_lo, lo_sorted, flo, fhi)
         cand = cand[np.all(lo[cand] >= flo, axis=1) & np.all(hi[cand] <= fhi, axis=1)]
         d = np.abs(np.stack([(X[cand] - o) @ nrm for X in (A, B, C)], axis=1))
-        cand = cand[np.all(d <= tol, axis=1)]
-        R2 = [Q[:, ij] for Q in R]
-        cand = cand[_inside_even_odd(cen[cand][:, ij], R2)]
-        # facet area by the even-odd rule: the rings' areas with alternating signs by depth
+        cand = cand[np.all(d <= ftol, axis=1)]
+        # in the union of the unit's facets (each by the even-odd rule over its rings);
+        # area: the sum of the facets' areas, each by the even-odd rule (the rings'
+        # areas with alternating signs by depth), projected on the dropped axis k
+        c2 = cen[cand][:, ij]
+        inside = np.zeros(len(cand), bool)
         fa = 0.0
-        for q, Q in enumerate(R2):
-            depth = sum(bool(_inside_even_odd(Q[:1], [R2[j]])[0])
-                        for j in range(len(R2)) if j != q)
-            fa += (-1) ** depth * abs(_ring_area2(Q))
+        for R in members:
+            R2 = [Q[:, ij] for Q in R]
+            inside |= _inside_even_odd(c2, R2)
+            for q, Q in enumerate(R2):
+                depth = sum(bool(_inside_even_odd(Q[:1], [R2[j]])[0])
+                            for j in range(len(R2)) if j != q)
+                fa += (-1) ** depth * abs(_ring_area2(Q))
+        if len(unit) > 1 and not inside.all():
+            # a centroid on an inner edge (a face across it, symmetric about it) may be
+            # in neither facet by rounding: within 1e-9 of the edge's length counts
+            gi = in_group[unit[0]]
+            out = np.flatnonzero(~inside)
+            q = c2[out]
+            for (a, b), g in inner.items():
+                if g != gi:
+                    continue
+                pa, pb = V[a][ij], V[b][ij]
+                u = pb - pa
+                L2 = float(u @ u)
+                w = q - pa
+                t = (w @ u) / L2
+                off = np.abs(u[0] * w[:, 1] - u[1] * w[:, 0])
+                inside[out[(t >= 0) & (t <= 1) & (off <= 1e-9 * L2)]] = True
+        cand = cand[inside]
         fa *= 1.0 / abs(nrm[k])
         # a facet planar only within the tolerance may carry a flat tetrahedron between
         # two triangulations of it (both in its plane); then its boundary faces alone
@@ -888,6 +963,8 @@ def check_plc_tetmesh(points, tets, neighbors, vertices, facets, *, volume=None,
             if len(r) < 2:
                 continue
             allpairs += list(zip(r, r[1:] + r[:1])) if len(r) >= 3 else [tuple(r)]
+    if groups:
+        allpairs = [(a, b) for a, b in allpairs if (min(a, b), max(a, b)) not in inner]
     # vectorised path (the same test for all edges at once); the per-edge loop below
     # checks the edges it does not pass and names the failures
     seen = _chain_edges(P, V, E, np.array(allpairs, np.int64).reshape(-1, 2), mg, tol,
