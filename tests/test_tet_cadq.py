@@ -42,7 +42,8 @@ def test_cad_part_protects_corners_between_flat_edges():
     # (down to 1.6e-6 from them).  Not complete: the protected balls keep tetrahedra
     # on thin fan and wall subfaces that sliver removal does not repair.
     kw, vol = Z.stl_block_hole()
-    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 100)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 100,
+                            merge_coplanar=False)     # the fans as given
     check_plc_tetmesh(m.points, m.tets, m.neighbors, kw["vertices"], kw["facets"],
                       volume=vol, delaunay=False)
     imp = m.report["improvement"]

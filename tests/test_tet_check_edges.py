@@ -63,7 +63,8 @@ def test_same_verdicts_as_the_loop(monkeypatch, name, opts):
 
 def test_spheroid_refined_and_broken(monkeypatch):
     kw, vol = Z.big_surface(12, 9)
-    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300,
+                            merge_coplanar=False)     # every triangle's edges checked
     assert not m.report.get("conformity_lost")
     V, F = kw["vertices"], kw["facets"]
     opt = dict(volume=vol, merged=m.report.get("duplicates"), delaunay=False)

@@ -63,7 +63,8 @@ def test_stl_part_corner_cascade_keeps_conformity():
     P, F = _stl_part(16)
     a, b, c = P[F[:, 0]], P[F[:, 1]], P[F[:, 2]]
     vol = abs(np.einsum("ij,ij->i", a, np.cross(b, c)).sum()) / 6
-    m = lepp.tetrahedralize(P, F, min_dihedral=15, max_volume=vol / 30, max_vertices=12000)
+    m = lepp.tetrahedralize(P, F, min_dihedral=15, max_volume=vol / 30, max_vertices=12000,
+                            merge_coplanar=False)     # the fans as given
     assert not m.report.get("conformity_lost"), m.report.get("reason")
     assert "conformity" not in str(m.report.get("reason", ""))
     check_plc_tetmesh(m.points, m.tets, m.neighbors, P, F, volume=vol, delaunay=False)

@@ -62,7 +62,8 @@ def test_torus_2400_facets_keeps_the_plc():
     # still bad, 2.87; session 5: conformity lost, no tetrahedra)
     P, F, vol = torus(40, 30)
     kw = dict(vertices=P, facets=F)
-    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 1000)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 1000,
+                            merge_coplanar=False)     # the triangles as given
     _plc_check(m, kw, vol)
     assert len(m.tets) > 1000
     assert m.complete, m.report.get("reason")
@@ -94,7 +95,8 @@ def test_torus_2400_facets_reaches_15_degrees():
     # 18.00 degrees, 16 vertices inserted by sliver removal
     P, F, vol = torus(60, 20)
     kw = dict(vertices=P, facets=F)
-    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 3000)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 3000,
+                            merge_coplanar=False)     # the triangles as given
     _plc_check(m, kw, vol)
     assert m.complete, m.report.get("reason")
     assert tet_summary(m.points, m.tets)["min_dihedral"] >= 15.0
@@ -110,7 +112,8 @@ def test_torus_2400_facets_without_sliver_insertion(monkeypatch):
     from lepp.tet import optimize as O
     monkeypatch.setattr(O, "optimize", functools.partial(O.optimize, insert=False))
     P, F, vol = torus(60, 20)
-    m = lepp.tetrahedralize(vertices=P, facets=F, min_dihedral=15, max_volume=vol / 3000)
+    m = lepp.tetrahedralize(vertices=P, facets=F, min_dihedral=15, max_volume=vol / 3000,
+                            merge_coplanar=False)
     assert not m.complete and m.report["improvement"]["optimize"]["inserted"] == 0
     assert tet_summary(m.points, m.tets)["min_dihedral"] < 15.0
 
@@ -118,7 +121,7 @@ def test_torus_2400_facets_without_sliver_insertion(monkeypatch):
 def test_sliver_insertion_respects_the_vertex_budget():
     P, F, vol = torus(60, 20)
     m = lepp.tetrahedralize(vertices=P, facets=F, min_dihedral=15, max_volume=vol / 3000,
-                            max_vertices=6000)
+                            max_vertices=6000, merge_coplanar=False)
     assert m.report["improvement"]["budget_hit"]
     assert len(m.points) <= 6000
     assert m.report["improvement"]["optimize"]["inserted"] == 0
@@ -132,7 +135,8 @@ def test_spheroid_pole_fans_do_not_cascade():
     # measured (lead, main 159e196 and branch curved e951784): complete, 18.00 degrees,
     # 9,846 vertices, 897 protected skips
     kw, vol = Z.big_surface(30, 6)
-    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300,
+                            merge_coplanar=False)     # the pole fans as given
     _plc_check(m, kw, vol)
     imp = m.report["improvement"]
     assert not imp["budget_hit"]
@@ -148,7 +152,8 @@ def test_protected_targets_left_bad_count():
     # protection only stops the targeting: without sliver removal, the bad tetrahedra
     # left in the protected balls are still bad and the result is not complete
     kw, vol = Z.big_surface(30, 6)
-    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300, optimize=False)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300, optimize=False,
+                            merge_coplanar=False)
     _plc_check(m, kw, vol)
     imp = m.report["improvement"]
     assert imp["protected"]["skipped"] > 0

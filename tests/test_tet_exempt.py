@@ -119,7 +119,8 @@ def test_small_facet_angles_exempt_no_tetrahedron():
     # a spheroid whose pole fans have 12-degree corners (input dihedral angles near 180):
     # main exempted 36 tetrahedra at the poles by their facet angle
     kw, vol = Z.big_surface(30, 6)
-    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300,
+                            merge_coplanar=False)     # the pole fans as given
     ex = m.report["exempt"]
     assert ex["dihedral_angles"]["count"] == 0
     assert ex["facet_angles"]["smallest"] < 15
@@ -138,7 +139,7 @@ def test_facet_angle_listing_is_bounded():
     from lepp.plc import validate
     from lepp.refine3d import _small_facet_angles
     kw, vol = Z.big_surface(30, 6)
-    f = lepp.tetrahedralize(**kw).report["exempt"]["facet_angles"]
+    f = lepp.tetrahedralize(**kw, merge_coplanar=False).report["exempt"]["facet_angles"]
     every = _small_facet_angles(validate(kw["vertices"], kw["facets"]))
     assert f["count"] == len(every) > 100
     assert len(f["corners"]) == 16

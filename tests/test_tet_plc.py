@@ -17,7 +17,8 @@ def check(m, kw, vol):
     assert m.complete, m.report.get("reason")
     st = check_plc_tetmesh(m.points, m.tets, m.neighbors, kw["vertices"], kw["facets"],
                            volume=vol, holes=kw.get("holes"),
-                           merged=m.report.get("duplicates"))
+                           merged=m.report.get("duplicates"),
+                           coplanar=(m.report.get("merged_facets") or {}).get("groups"))
     assert len(m.faces) == len(m.face_markers) == len(m.report["face_facets"])
     st_ = m.report["steiner"]
     assert len(m.points) == len(kw["vertices"]) + st_["segments"] + st_["facets"] + \
@@ -75,7 +76,7 @@ def test_budget_overflow_is_reported():
     assert "budget" in m.report["reason"]
     assert m.report["missing_facets"] or m.report["missing_segments"]
     kw, vol = Z.big_surface(nu=40, nv=20)
-    m = lepp.tetrahedralize(**kw, max_steiner=3)
+    m = lepp.tetrahedralize(**kw, max_steiner=3, merge_coplanar=False)
     assert not m.complete and "budget" in m.report["reason"]
 
 

@@ -28,7 +28,8 @@ def test_torus_24000_facets():
     assert len(F) == 24000
     m = lepp.tetrahedralize(P, F)
     assert m.complete, m.report.get("reason")
-    check_plc_tetmesh(m.points, m.tets, m.neighbors, P, F, volume=vol)
+    check_plc_tetmesh(m.points, m.tets, m.neighbors, P, F, volume=vol,
+                      coplanar=m.report["merged_facets"]["groups"])
     assert len(m.faces) >= len(F)
     m2 = lepp.tetrahedralize(P, F)
     assert np.array_equal(m.points, m2.points) and np.array_equal(m.tets, m2.tets)
