@@ -296,8 +296,7 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
     inf = np.asarray(plc.input_facets, np.int64)
     first_in = np.full(plc.n_facets, -1, np.int64)
     first_in[inf[::-1]] = np.arange(len(inf) - 1, -1, -1)
-    groups = [np.flatnonzero(inf == f).tolist() for f in range(plc.n_facets)]
-    groups = sorted(g for g in groups if len(g) > 1)
+    groups = sorted(sorted(g) for g in plc.report.get("merged_facets", {}).values())
     t1 = time.perf_counter()
     V_in = np.asarray(vertices, np.float64).reshape(-1, 3)
     n_in = len(V_in)
