@@ -101,6 +101,38 @@ def test_surface_keep_keeps_the_triangles():
                       volume=1.0, delaunay=False)
 
 
+def test_stl_bracket_merged_recovers_with_few_points():
+    """The L-bracket of 1,120 triangle facets (plc3d_shapes.stl_bracket) merges into 281
+    facets; the conforming tetrahedralization then needs 17 Steiner points (measured
+    unmerged: 14,452, 11.7 s), and an improved mesh keeps the merged PLC."""
+    kw, vol = Z.stl_bracket()
+    assert len(kw["facets"]) == 1120
+    m = lepp.tetrahedralize(**kw)
+    mf = m.report["merged_facets"]
+    assert mf["count"] == 281 and mf["facets"] == 1120
+    assert m.complete and len(m.points) < 600
+    check_plc_tetmesh(m.points, m.tets, m.neighbors, kw["vertices"], kw["facets"],
+                      volume=vol, coplanar=mf["groups"])           # and Delaunay
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300, max_vertices=10000)
+    assert not m.report.get("conformity_lost"), m.report.get("reason")
+    _check(m, kw, vol)
+
+
+def test_torus_quads_merge():
+    """A triangulated torus: each quad of the parametrisation is planar (an isosceles
+    trapezoid, within rounding), so its two triangles merge; measured at vol / 3000:
+    complete, 4,643 vertices, 15.47 degrees (unmerged: 15,135 vertices, 18.00)."""
+    from test_tet_plc_large import torus
+    P, F, vol = torus(60, 20)
+    kw = dict(vertices=P, facets=F)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 3000)
+    mf = m.report["merged_facets"]
+    assert mf["count"] == 1200 and all(len(g) == 2 for g in mf["groups"])
+    assert m.complete, m.report.get("reason")
+    assert tet_summary(m.points, m.tets)["min_dihedral"] >= 15
+    _check(m, kw, vol)
+
+
 # ------------------------------------------------------------------- markers, ids
 def test_markers_keep_facets_apart():
     """The cube's top split into two rectangles of different markers, every face two

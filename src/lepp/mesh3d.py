@@ -144,27 +144,31 @@ def tetrahedralize(points=None, facets=None, *, holes=None, regions=None, facet_
               ``complete=False`` and ``report["reason"]``.
     planar_tol  a facet's vertices must lie within planar_tol x its bounding-box
               diagonal of its plane (lepp.plc.validate; relative, as TetGen's -T).
-    merge_coplanar  None (default): True with surface="refine", False with "keep".
-              True or a relative tolerance (True: planar_tol): neighbouring facets
-              (single rings without holes, the same marker, sharing an edge of exactly
-              two facets) are meshed as one facet when every vertex of the group lies
-              within tolerance x the group's bounding-box diagonal of the first facet's
-              plane (lepp.plc.validate), as TetGen does unless -M.  With the default
-              1e-8 that is an angle of about 1e-8 radians (6e-7 degrees) between
+    merge_coplanar  (a PLC only) None (default): True with surface="refine", False with
+              "keep".  True or a relative tolerance (True: planar_tol): neighbouring
+              facets (single rings without holes, the same marker, sharing an edge of
+              exactly two facets) are meshed as one facet when every vertex of the group
+              lies within tolerance x the group's bounding-box diagonal of the plane of
+              its first facet (lepp.plc.validate), as TetGen does unless -M.  With the
+              default 1e-8 that is an angle of about 1e-8 radians (6e-7 degrees) between
               neighbours: faces rounded after a rotation merge (their vertices are off
-              by about 1e-16 of the size), a bend of 179 degrees (1 degree: 0.017 of
-              the size) never.  A triangulated flat face (an STL export) then loses its
-              thin fan triangles, which would otherwise bound the dihedral angles
-              reachable (their edges are input edges); the diagonals of the user's
-              triangulation are not mesh edges, its vertices stay.  Facets of different
-              markers never merge, so face markers are kept.  False: every facet as
-              given (TetGen's -M).  With surface="keep" the user's triangles are the
-              surface: asking for both is an InputError.  ``report["merged_facets"]``
-              {count (groups), facets (input facets in them), groups [[input facet,
-              ...], ...] sorted}: each group is named by its smallest input facet, and
-              every facet id the report gives (``face_facets``, ``missing_facets``,
-              the exempt ``corners``) is an input facet id, for a merged facet that
-              smallest member.
+              by about 1e-16 of the size), a bend of 179 degrees (1 degree: 0.017 of the
+              size) never.  A tolerance well above rounding merges facets that are not
+              flat: points added on such a facet lie on its plane, not on the user's
+              facets, and the final check may report the conformity lost.  A
+              triangulated flat face (an STL export) then loses its thin fan triangles,
+              which would otherwise bound the dihedral angles reachable (their edges are
+              input edges); the diagonals of the user's triangulation are not mesh
+              edges, its vertices stay.  Facets of different markers never merge, so
+              face markers are kept.  False: every facet as given (TetGen's -M).  With
+              surface="keep" the user's triangles are the surface: asking for both is an
+              InputError.  ``report["merged_facets"]`` {count (groups), facets (input
+              facets in them), groups [[input facet, ...], ...] sorted; absent when
+              merging is off}: each group is named by its smallest input facet, and
+              every facet id the report gives (``face_facets``, ``missing_facets``, the
+              exempt ``corners``) is an input facet id, for a merged facet that smallest
+              member.  The final conformity check (tet/check.py, ``coplanar``) rebuilds
+              each merged facet from its group of the user's facets.
     progress  a one-line progress bar on stderr (tqdm when installed, else a plain line):
               the Delaunay tetrahedralization, boundary recovery, then the improvement
               (vertices, targets queued) and sliver removal (passes).  It does not
