@@ -133,6 +133,22 @@ def test_torus_quads_merge():
     _check(m, kw, vol)
 
 
+@pytest.mark.parametrize("name", ["cube", "lblock", "tunnel_block"])
+def test_triangulated_polygons_mesh_as_the_polygons(name):
+    """A PLC given as polygons (the tunnel block's with holes) and the same PLC given as
+    its facets' triangulations (lepp.plc.validate's, as an STL export would): merged,
+    the improved meshes are the same, bit for bit."""
+    from lepp.plc import validate
+    kw, vol = Z.ALL[name]()
+    T = validate(kw["vertices"], kw["facets"]).triangles
+    assert len(T) > len(kw["facets"])
+    a = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 500)
+    b = lepp.tetrahedralize(kw["vertices"], T, min_dihedral=15, max_volume=vol / 500)
+    assert b.report["merged_facets"]["count"] == len(kw["facets"])
+    assert a.complete and b.complete
+    assert np.array_equal(a.points, b.points) and np.array_equal(a.tets, b.tets)
+
+
 # ------------------------------------------------------------------- markers, ids
 def test_markers_keep_facets_apart():
     """The cube's top split into two rectangles of different markers, every face two
