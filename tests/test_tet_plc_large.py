@@ -26,10 +26,11 @@ def torus(nu, nv, R=1.0, r=0.35):
 def test_torus_24000_facets():
     P, F, vol = torus(200, 60)
     assert len(F) == 24000
-    m = lepp.tetrahedralize(P, F)
+    # the triangles as given (merged into 12,000 quads the run takes 20 s, not 5:
+    # validation and recovery's interior points, measured)
+    m = lepp.tetrahedralize(P, F, merge_coplanar=False)
     assert m.complete, m.report.get("reason")
-    check_plc_tetmesh(m.points, m.tets, m.neighbors, P, F, volume=vol,
-                      coplanar=m.report["merged_facets"]["groups"])
+    check_plc_tetmesh(m.points, m.tets, m.neighbors, P, F, volume=vol)
     assert len(m.faces) >= len(F)
-    m2 = lepp.tetrahedralize(P, F)
+    m2 = lepp.tetrahedralize(P, F, merge_coplanar=False)
     assert np.array_equal(m.points, m2.points) and np.array_equal(m.tets, m2.tets)
