@@ -49,9 +49,12 @@ def test_fan_corner_at_the_origin_stops_at_the_floor():
     3.1e-16 away (31,296 vertices without the budget: 25,068 within 1e-9, the closest
     1.7e-52, smallest dihedral 0.00).  With the floor (1.7e-12 here) no edge shorter
     than it is split, a new point is at least half of it from the ends of the edge
-    it splits, and the targets stopped there are given up and counted: not complete."""
+    it splits, and the targets stopped there are given up and counted: not complete.
+    The sectors stay separate facets (merge_coplanar=False: merged, the bottom is one
+    square and nothing cascades)."""
     kw, vol = fan_cube(30)
-    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_vertices=10000, optimize=False)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_vertices=10000, optimize=False,
+                            merge_coplanar=False)
     V = kw["vertices"]
     floor = R.resolution_floor(V)
     d = np.linalg.norm(m.points[len(V):], axis=1)
@@ -125,7 +128,8 @@ def _plate_improver(monkeypatch, n):
     monkeypatch.setattr(R._Improver, "run", run)
     kw, vol = strip_plate(n)
     try:
-        lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 1000)
+        lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 1000,
+                            merge_coplanar=False)
     except Stop:
         pass
     return box["imp"]
@@ -206,6 +210,7 @@ def test_protected_in_a_run_is_the_loop(monkeypatch):
 
     monkeypatch.setattr(R._Improver, "_protected", both)
     kw, vol = Z.big_surface(30, 6)
-    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300, optimize=False)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300, optimize=False,
+                            merge_coplanar=False)
     assert m.report["improvement"]["protected"]["skipped"] > 0
     assert calls["n"] > 100 and calls["hits"] > 100
