@@ -3,6 +3,8 @@
 The Python driver owns capacities; the kernels (lepp.tet) work in place on flat arrays,
 return result codes and resume where they stopped.
 """
+from typing import NamedTuple
+
 import numpy as np
 
 from ._codes import OK, FULL, NEED_WORK, DEGENERATE
@@ -198,6 +200,12 @@ def tetrahedralize(points=None, facets=None, *, holes=None, regions=None, facet_
     of a triangulated surface); it exempts nothing, since a small facet angle does not
     force a small dihedral angle (refine3d._Improver._input_exempt).
 
+    After an improvement the mesh is checked against the PLC (lepp.tet.check,
+    independent of the mesher).  Should that fail, the result is the conforming
+    tetrahedralization the improvement started from, with ``complete=False``,
+    ``report["conformity_lost"]``, ``report["returned"] == "recovered"`` and the reason;
+    ``report["improvement"]`` and the trace then describe the mesh dropped.
+
     Raises InputError for fewer than 4 points, non-finite or out-of-range coordinates,
     points that are all coplanar, or an invalid PLC (lepp.plc.validate).
     """
@@ -352,6 +360,7 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
         if con.reason is not None:
             raise InputError(f"boundary recovery is incomplete ({con.reason}); the "
                              "quality improvement needs a conforming mesh")
+        recovered = (P, tets, nbr, face_facet, label)   # the fallback (see the check)
         improved = _improve_plc(plc, P, tets, keep, face_facet, quality, reg_vol,
                                 keep_surface=(surface == "keep"), small_angles=small)
         # the improved mesh, in PLC numbering; carved already (inside tetrahedra only),
@@ -360,41 +369,13 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
         P, tets, nbr = improved.points, improved.tets, improved.neighbors
         face_facet = improved.report.pop("tet_face_facets")
         label = label_tets(plc._replace(holes=np.zeros((0, 3))), P, tets, nbr, face_facet)
-        keep = label != -1
     # output numbering: PLC point i -> its first input index; Steiner points after the input
     first = np.empty(n, np.int64)
     vm = np.asarray(plc.vertex_map, np.int64)
     first[vm[::-1]] = np.arange(n_in - 1, -1, -1)
-    out_id = np.concatenate([first, np.arange(n_in, n_in + len(P) - n)])
-    points_out = np.concatenate([V_in, P[n:]]) if len(P) > n else V_in.copy()
-    newi = np.full(len(tets), -1, np.int64)
-    newi[keep] = np.arange(int(keep.sum()))
-    T = out_id[tets[keep]].astype(np.int32)
-    NBk = np.asarray(nbr, np.int64)[keep]
-    NBo = np.where(NBk >= 0, newi[np.maximum(NBk, 0)], -1).astype(np.int32)
-    # faces on facets: each once, from a kept tetrahedron (outward); boundary first seen
-    ff = face_facet[keep]
-    rows, ks = np.nonzero(ff >= 0)
-    tk = tets[keep][rows[:, None], OUT[ks]]
-    from .tet.recover import face_keys
-    key = face_keys(tk)
-    o = np.lexsort((ks, rows, key))
-    key, rows, ks, tk = key[o], rows[o], ks[o], tk[o]
-    firstk = np.ones(len(key), bool)
-    firstk[1:] = key[1:] != key[:-1]
-    faces = out_id[tk[firstk]].astype(np.int32)
-    fac = ff[rows[firstk], ks[firstk]]
-    markers = np.asarray(plc.facet_markers, np.int64)[fac].astype(np.int32)
-    attrs = None
-    lab = label[keep]
-    reg_report = None
-    if len(plc.regions):
-        attrs = np.where(lab >= 0, plc.regions[np.maximum(lab, 0), 3], 0.0)
-        reg_report = [{"seed": plc.regions[r, :3].tolist(), "attribute": float(plc.regions[r, 3]),
-                       "max_volume": (None if plc.regions.shape[1] < 5 or
-                                      not np.isfinite(plc.regions[r, 4])
-                                      else float(plc.regions[r, 4])),
-                       "tets": int(np.sum(lab == r))} for r in range(len(plc.regions))]
+    out = _outputs(plc, P, tets, nbr, face_facet, label, V_in, first)
+    points_out, T, NBo, faces, fac = out.points, out.tets, out.neighbors, out.faces, out.facets
+    out_id = out.out_id
     kinds = np.array(con.steiner_kind, np.int64)
     complete = con.reason is None
     report = {"n_input": n_in, "n_tets": len(T), "n_faces": len(faces),
@@ -422,8 +403,8 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
                          "corners": [(in_facet(f), int(out_id[v]), x) for f, v, x in
                                      sorted(fa, key=lambda c: (c[2], c[0], c[1]))[:FACET_CORNERS]]},
         "tets": 0, "surface_keep": 0}
-    if reg_report is not None:
-        report["regions"] = reg_report
+    if out.regions is not None:
+        report["regions"] = out.regions
     if not complete:
         report["reason"] = con.reason
         report["missing_segments"] = [(int(first[a]), int(first[b]))
@@ -456,12 +437,88 @@ def _tetrahedralize_plc(vertices, facets, *, holes, regions, facet_markers, surf
                               coplanar=groups,
                               coplanar_tol=_merge_tol(merge_coplanar, planar_tol))
         except TetCheckError as e:
+            # return the conforming tetrahedralization the improvement started from (the
+            # improvement's report and trace stay: they describe the mesh dropped)
             complete = False
-            report["reason"] = f"the quality improvement lost conformity to the PLC: {e}"
             report["conformity_lost"] = True
-    return TetMesh(points=points_out, tets=T, neighbors=NBo, faces=faces,
-                   face_markers=markers, tet_attributes=attrs, complete=complete,
-                   report=report, trace=trace_out)
+            lost = f"the quality improvement lost conformity to the PLC: {e}"
+            fb = _outputs(plc, *recovered, V_in, first)
+            try:
+                check_plc_tetmesh(fb.points, fb.tets, fb.neighbors, V_in, facets,
+                                  holes=holes, merged=report.get("duplicates"),
+                                  delaunay=False, coplanar=groups,
+                                  coplanar_tol=_merge_tol(merge_coplanar, planar_tol))
+            except TetCheckError as e2:
+                report["reason"] = (f"{lost}; the mesh before the improvement fails the "
+                                    f"check too ({e2}): the improved mesh is returned")
+            else:
+                out = fb
+                report["reason"] = (f"{lost}; the conforming mesh before the improvement "
+                                    "is returned (report['improvement'] describes the "
+                                    "mesh dropped)")
+                report["returned"] = "recovered"
+                report["n_tets"], report["n_faces"] = len(fb.tets), len(fb.faces)
+                report["face_facets"] = first_in[fb.facets].astype(np.int32)
+                report["steiner"] = {k: int(np.sum(kinds == c)) for c, k in
+                                     enumerate(("segments", "facets", "interior"))}
+                report["exempt"]["tets"] = report["exempt"]["surface_keep"] = 0
+                if fb.regions is not None:
+                    report["regions"] = fb.regions
+    return TetMesh(points=out.points, tets=out.tets, neighbors=out.neighbors,
+                   faces=out.faces, face_markers=out.markers, tet_attributes=out.attrs,
+                   complete=complete, report=report, trace=trace_out)
+
+
+class _Out(NamedTuple):
+    """The output arrays of a carved tetrahedralization (see _outputs)."""
+    points: np.ndarray      # float64 (m, 3): the input vertices, then the Steiner points
+    tets: np.ndarray        # int32 (t, 4), output numbering
+    neighbors: np.ndarray   # int32 (t, 4), -1 on the boundary
+    faces: np.ndarray       # int32 (f, 3): the faces on facets, each once
+    facets: np.ndarray      # int64 (f,): each face's PLC facet
+    markers: np.ndarray     # int32 (f,)
+    attrs: object           # float64 (t,) region attributes, or None without regions
+    regions: object         # the report's list of regions, or None
+    out_id: np.ndarray      # PLC point -> output vertex
+
+
+def _outputs(plc, P, tets, nbr, face_facet, label, V_in, first):
+    """The output arrays of the tetrahedra with label != -1 of (P, tets, nbr), PLC
+    numbering: `first` maps PLC points to their first input row; Steiner points follow
+    the input vertices."""
+    n, n_in = len(plc.points), len(V_in)
+    keep = label != -1
+    out_id = np.concatenate([first, np.arange(n_in, n_in + len(P) - n)])
+    points_out = np.concatenate([V_in, P[n:]]) if len(P) > n else V_in.copy()
+    newi = np.full(len(tets), -1, np.int64)
+    newi[keep] = np.arange(int(keep.sum()))
+    T = out_id[tets[keep]].astype(np.int32)
+    NBk = np.asarray(nbr, np.int64)[keep]
+    NBo = np.where(NBk >= 0, newi[np.maximum(NBk, 0)], -1).astype(np.int32)
+    # faces on facets: each once, from a kept tetrahedron (outward); boundary first seen
+    ff = face_facet[keep]
+    rows, ks = np.nonzero(ff >= 0)
+    tk = tets[keep][rows[:, None], OUT[ks]]
+    from .tet.recover import face_keys
+    key = face_keys(tk)
+    o = np.lexsort((ks, rows, key))
+    key, rows, ks, tk = key[o], rows[o], ks[o], tk[o]
+    firstk = np.ones(len(key), bool)
+    firstk[1:] = key[1:] != key[:-1]
+    faces = out_id[tk[firstk]].astype(np.int32)
+    fac = ff[rows[firstk], ks[firstk]]
+    markers = np.asarray(plc.facet_markers, np.int64)[fac].astype(np.int32)
+    attrs = None
+    lab = label[keep]
+    reg_report = None
+    if len(plc.regions):
+        attrs = np.where(lab >= 0, plc.regions[np.maximum(lab, 0), 3], 0.0)
+        reg_report = [{"seed": plc.regions[r, :3].tolist(), "attribute": float(plc.regions[r, 3]),
+                       "max_volume": (None if plc.regions.shape[1] < 5 or
+                                      not np.isfinite(plc.regions[r, 4])
+                                      else float(plc.regions[r, 4])),
+                       "tets": int(np.sum(lab == r))} for r in range(len(plc.regions))]
+    return _Out(points_out, T, NBo, faces, fac, markers, attrs, reg_report, out_id)
 
 
 def _merge_tol(merge_coplanar, planar_tol):
