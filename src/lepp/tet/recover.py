@@ -159,28 +159,203 @@ def flood(nbr, blocked, label, seeds, value, stack):
     return count
 
 
+def _vol(a, b, c, d):
+    """Six signed volumes of the tetrahedra (a, b, c, d) ((m, 3) each), floating point."""
+    return np.einsum("ij,ij->i", np.cross(b - a, c - a), d - a)
+
+
+def _worst(X, D, ok, Q):
+    """Smallest barycentric coordinate of the points Q (m, 3) in the tetrahedra whose
+    vertices are X (4 arrays (m, 3)) and six volumes D (m,) (-inf where not ok: the
+    volume rounds to zero).  The arithmetic of locate_points' contract."""
+    lam = np.stack([_vol(*[Q if j == k else X[j] for j in range(4)]) for k in range(4)],
+                   axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(ok, (lam / np.where(ok, D, 1.0)[:, None]).min(axis=1), -np.inf)
+
+
+LOCATE_TOL = 1e-12        # a point is in a tetrahedron: smallest barycentric >= -this
+_BOX_MARGIN = 1e-3        # boxes grow by this share of their extent (see locate_points)
+
+
+@njit
+def _box_pairs(lo, hi, Q, qstart, qorder, origin, inv_h, dims, out_q, out_t, fill):
+    """Pairs (point, tetrahedron) with the point in the tetrahedron's box [lo, hi]
+    (each (t, 3)); the points Q (m, 3) are bucketed in a uniform grid (origin, cell
+    size 1 / inv_h, dims cells per axis; the points of cell c are
+    qorder[qstart[c]:qstart[c + 1]]).  Cell indices are monotone in the coordinate,
+    so a point in a box is in one of the cells the box spans.  Counts the pairs, and
+    writes them into out_q, out_t when `fill` (sized by a counting call)."""
+    n = 0
+    idx0 = np.empty(3, np.int64)
+    idx1 = np.empty(3, np.int64)
+    for t in range(lo.shape[0]):
+        skip = False
+        for a in range(3):
+            i0 = int(np.floor((lo[t, a] - origin[a]) * inv_h))
+            i1 = int(np.floor((hi[t, a] - origin[a]) * inv_h))
+            if i1 < 0 or i0 >= dims[a]:
+                skip = True
+                break
+            idx0[a] = max(i0, 0)
+            idx1[a] = min(i1, dims[a] - 1)
+        if skip:
+            continue
+        for i in range(idx0[0], idx1[0] + 1):
+            for j in range(idx0[1], idx1[1] + 1):
+                for k in range(idx0[2], idx1[2] + 1):
+                    c = (i * dims[1] + j) * dims[2] + k
+                    for s in range(qstart[c], qstart[c + 1]):
+                        q = qorder[s]
+                        if (lo[t, 0] <= Q[q, 0] <= hi[t, 0] and lo[t, 1] <= Q[q, 1] <= hi[t, 1]
+                                and lo[t, 2] <= Q[q, 2] <= hi[t, 2]):
+                            if fill:
+                                out_q[n] = q
+                                out_t[n] = t
+                            n += 1
+    return n
+
+
+@njit
+def _slab_pairs(Q, nrm, off, thr, out_q, out_t):
+    """Pairs (point, plane) with |Q[point] . nrm[plane] - off[plane]| <= thr[plane]
+    (Q (m, 3), nrm (k, 3)), written while they fit in out_q, out_t; returns how many
+    there are (the caller grows the arrays and calls again when more)."""
+    n = 0
+    cap = out_q.shape[0]
+    for q in range(Q.shape[0]):
+        x, y, z = Q[q, 0], Q[q, 1], Q[q, 2]
+        for t in range(nrm.shape[0]):
+            if abs(x * nrm[t, 0] + y * nrm[t, 1] + z * nrm[t, 2] - off[t]) <= thr[t]:
+                if n < cap:
+                    out_q[n] = q
+                    out_t[n] = t
+                n += 1
+    return n
+
+
+def _grid_pairs(lo, hi, Q):
+    """All (point, tetrahedron) pairs with Q[point] in the box [lo[t], hi[t]]."""
+    qlo, qhi = Q.min(axis=0), Q.max(axis=0)
+    span = float(np.max(qhi - qlo))
+    # keep the boxes that meet the points' box; cells about the median box size
+    meet = np.all((hi >= qlo) & (lo <= qhi), axis=1)
+    sel = np.flatnonzero(meet)
+    if len(sel) == 0:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    lo, hi = lo[sel], hi[sel]
+    h = max(float(np.median(np.max(hi - lo, axis=1))), span / 256.0, 1e-300)
+    origin = qlo.copy()
+    while True:
+        inv_h = 1.0 / h
+        dims = np.maximum(np.floor((qhi - qlo) * inv_h).astype(np.int64) + 1, 1)
+        # entries the boxes make (cells spanned, clipped to the grid): bounded work
+        i0 = np.clip(np.floor((lo - origin) * inv_h), 0, dims - 1)
+        i1 = np.clip(np.floor((hi - origin) * inv_h), 0, dims - 1)
+        work = float(np.prod(i1 - i0 + 1, axis=1).sum())
+        if work <= 16.0 * len(sel) + len(Q) and np.prod(dims) <= 4 * (len(sel) + len(Q)):
+            break
+        h *= 2.0
+    qc = np.clip(np.floor((Q - origin) * inv_h).astype(np.int64), 0, dims - 1)
+    cell = (qc[:, 0] * dims[1] + qc[:, 1]) * dims[2] + qc[:, 2]
+    qorder = np.argsort(cell, kind="stable")
+    qstart = np.zeros(int(np.prod(dims)) + 1, np.int64)
+    np.cumsum(np.bincount(cell, minlength=int(np.prod(dims))), out=qstart[1:])
+    args = (lo, hi, Q, qstart, qorder, origin, inv_h, dims)
+    e = np.zeros(0, np.int64)
+    n = _box_pairs(*args, e, e, False)
+    pq, pt = np.empty(n, np.int64), np.empty(n, np.int64)
+    _box_pairs(*args, pq, pt, True)
+    return pq, sel[pt]
+
+
 def locate_points(P, tets, Q):
-    """For each point of Q the tetrahedron (row of tets) containing it, best by the
-    smallest barycentric coordinate (floating point, Cramer's rule: a tetrahedron whose
-    volume rounds to zero is skipped; -1 if the point is in none)."""
+    """For each point of Q (m, 3) the tetrahedron (row of tets) containing it, best by
+    the smallest barycentric coordinate, ties to the smallest row (floating point,
+    Cramer's rule: a tetrahedron whose volume rounds to zero is skipped; a point is in
+    one when that coordinate is >= -LOCATE_TOL; -1 if the point is in none).  int64 (m,).
+
+    The result is that of computing the coordinates of every point in every
+    tetrahedron (the brute force, tests/test_tet_locate.py), at the cost of a few
+    candidates per point:
+
+    * a tetrahedron (largest edge L, six volume |D| >= 1e-9 L^3 + 1e-12 L (G + L)^3 / G,
+      G the diameter of the tetrahedra's and the points' box) is a candidate of the
+      points in its box grown by 1e-3 of its extent.  A point q at distance d >= that
+      margin from it has an exact coordinate <= -d / (3 L) (q = (1 + N) A - N B with A,
+      B in the tetrahedron, N the sum of the negative coordinates, so d <= N L), and the
+      rounding errors of the cofactors (a few units of 2^-53 times (d + L)^3, over |D|)
+      are well below that for such a volume: it cannot reach -LOCATE_TOL;
+    * a thinner one (flat tetrahedra: four points coplanar up to rounding) is a
+      candidate of the points within 2 h + 1e-12 (G + L)^3 / A of the plane of its
+      largest face (area A; h = |D| / 2A, its height over that face): farther off,
+      the cofactors of faces on both sides exceed their rounding errors (at most a
+      few units of 2^-53 times (d + L)^3, and d + L <= G + L), so both signs occur.
+
+    Among the candidates the coordinates are computed exactly as the brute force does
+    (the same numpy operations), so the same maximum and the same smallest row win.
+    A point no candidate contains is in no tetrahedron by the same bounds (-1): it is
+    not scanned again (that scan cost 30 ms a point on 64,000 tetrahedra)."""
+    Q = np.asarray(Q, np.float64).reshape(-1, 3)
     out = np.full(len(Q), -1, np.int64)
-    if len(tets) == 0:
+    if len(tets) == 0 or len(Q) == 0:
         return out
     X = [P[tets[:, k]] for k in range(4)]
-
-    def vol(a, b, c, d):
-        return np.einsum("ij,ij->i", np.cross(b - a, c - a), d - a)
-    D = vol(*X)
+    D = _vol(*X)
     ok = D != 0.0
-    for i, q in enumerate(np.asarray(Q, np.float64)):
-        qq = np.broadcast_to(q, X[0].shape)
-        lam = np.stack([vol(*[qq if j == k else X[j] for j in range(4)]) for k in range(4)],
-                       axis=1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            worst = np.where(ok, (lam / np.where(ok, D, 1.0)[:, None]).min(axis=1), -np.inf)
-        t = int(np.argmax(worst))
-        if worst[t] >= -1e-12:
-            out[i] = t
+    lo = np.minimum(np.minimum(X[0], X[1]), np.minimum(X[2], X[3]))
+    hi = np.maximum(np.maximum(X[0], X[1]), np.maximum(X[2], X[3]))
+    ext = np.max(hi - lo, axis=1)
+    L = np.sqrt(np.max([((X[a] - X[b]) ** 2).sum(1) for a, b in _EDGES], axis=0))
+    G = float(np.linalg.norm(np.maximum(hi.max(0), Q.max(0)) -
+                             np.minimum(lo.min(0), Q.min(0))))
+    G = max(G, 1e-300)
+    thin = ok & (np.abs(D) < 1e-9 * L ** 3 + 1e-12 * L * (G + L) ** 3 / G)
+    m = (_BOX_MARGIN * ext)[:, None]
+    pq, pt = _grid_pairs(lo - m, hi + m, Q)
+    keep = ~thin[pt]
+    pq, pt = [pq[keep]], [pt[keep]]
+    # thin tetrahedra: distance to the plane of the largest face
+    th = np.flatnonzero(thin)
+    if len(th):
+        Y = [x[th] for x in X]
+        Nf = [np.cross(Y[f[1]] - Y[f[0]], Y[f[2]] - Y[f[0]]) for f in OUT]
+        A2 = np.stack([(n * n).sum(1) for n in Nf], axis=1)
+        big = np.argmax(A2, axis=1)
+        nrm = np.stack(Nf, axis=1)[np.arange(len(th)), big]
+        base = np.stack([Y[f[0]] for f in OUT], axis=1)[np.arange(len(th)), big]
+        a2 = np.sqrt(A2[np.arange(len(th)), big])            # twice the area
+        nrm = nrm / np.where(a2 > 0, a2, 1.0)[:, None]
+        hgt = np.abs(D[th]) / np.where(a2 > 0, a2, 1.0)      # h (|D| = 2 A h)
+        # d + L <= G + L for every point: one slab per tetrahedron
+        thr = 2.0 * hgt + 1e-12 * (G + L[th]) ** 3 / np.where(a2 > 0, 0.5 * a2, 1.0)
+        thr[a2 == 0] = np.inf
+        c0 = 0.5 * (lo.min(0) + hi.max(0))      # rounding of the products: eps G
+        off = ((base - c0) * nrm).sum(1)
+        Qc = Q - c0
+        cap = 4 * len(Q) + 1024
+        while True:
+            sq, st = np.empty(cap, np.int64), np.empty(cap, np.int64)
+            n = _slab_pairs(Qc, nrm, off, thr, sq, st)
+            if n <= cap:
+                break
+            cap = n
+        pq.append(sq[:n])
+        pt.append(th[st[:n]])
+    pq = np.concatenate(pq)
+    pt = np.concatenate(pt)
+    if len(pq):
+        w = np.empty(len(pq))
+        step = 1 << 18
+        for s in range(0, len(pq), step):
+            t = pt[s:s + step]
+            w[s:s + step] = _worst([x[t] for x in X], D[t], ok[t], Q[pq[s:s + step]])
+        # per point: largest smallest-coordinate, then the smallest row
+        o = np.lexsort((pt, -w, pq))
+        pq, pt, w = pq[o], pt[o], w[o]
+        first = np.r_[True, pq[1:] != pq[:-1]]
+        hit = first & (w >= -LOCATE_TOL)
+        out[pq[hit]] = pt[hit]
     return out
 
 
@@ -662,7 +837,9 @@ class Conformer:
         if on_facet.any():
             return []
         bad = set(flat.tolist()) | set(internal)
-        out = []
+        # every tetrahedron's trial points in order (located in one call), then the
+        # first of each that lies inside the domain
+        trials = []
         for t in sorted(bad):
             X = P[tets[t]]
             c = X.mean(axis=0)
@@ -674,14 +851,23 @@ class Conformer:
             side = 1.0 if (cc - c) @ nrm >= 0.0 else -1.0
             L = float(np.sqrt(max(((X[i] - X[j]) ** 2).sum() for i in range(4)
                                   for j in range(i))))
+            xs = []
             for d in (0.25, 0.1, 0.03, 0.01):
                 x = c + side * d * L * nrm
                 if ((x - cc) ** 2).sum() >= r2 * (1.0 - 1e-9):
                     continue
-                u = locate_points(P, tets, x[None, :])[0]
-                if u >= 0 and label[u] != -1:
+                xs.append(x)
+            trials.append(xs)
+        flat_x = [x for xs in trials for x in xs]
+        u = locate_points(P, tets, np.array(flat_x).reshape(-1, 3)).tolist()
+        out = []
+        i = 0
+        for xs in trials:
+            for j, x in enumerate(xs):
+                if u[i + j] >= 0 and label[u[i + j]] != -1:
                     out.append(x)
                     break
+            i += len(xs)
         if out:
             out = list(np.unique(np.array(out), axis=0))
         return out
