@@ -160,13 +160,13 @@ def flood(nbr, blocked, label, seeds, value, stack):
 
 
 def _vol(a, b, c, d):
-    """Six signed volumes of the tetrahedra (a, b, c, d) ((m, 3) each), floating point."""
+    """Six times the signed volumes of the tetrahedra (a, b, c, d) ((m, 3) each), floating point."""
     return np.einsum("ij,ij->i", np.cross(b - a, c - a), d - a)
 
 
 def _worst(X, D, ok, Q):
     """Smallest barycentric coordinate of the points Q (m, 3) in the tetrahedra whose
-    vertices are X (4 arrays (m, 3)) and six volumes D (m,) (-inf where not ok: the
+    vertices are X (4 arrays (m, 3)) and six times volumes D (m,) (-inf where not ok: the
     volume rounds to zero).  The arithmetic of locate_points' contract."""
     lam = np.stack([_vol(*[Q if j == k else X[j] for j in range(4)]) for k in range(4)],
                    axis=1)
@@ -279,18 +279,19 @@ def locate_points(P, tets, Q):
     tetrahedron (the brute force, tests/test_tet_locate.py), at the cost of a few
     candidates per point:
 
-    * a tetrahedron (largest edge L, six volume |D| >= 1e-9 L^3 + 1e-12 L (G + L)^3 / G,
-      G the diameter of the tetrahedra's and the points' box) is a candidate of the
-      points in its box grown by 1e-3 of its extent.  A point q at distance d >= that
+    * a tetrahedron (largest edge L, six times its volume |D| >= 1e-9 L^3 +
+      1e-12 L (G + L)^3 / G, G the diameter of the tetrahedra's and the points' box)
+      is a candidate of the points in its box grown by 1e-3 of its extent.  A point q at distance d >= that
       margin from it has an exact coordinate <= -d / (3 L) (q = (1 + N) A - N B with A,
       B in the tetrahedron, N the sum of the negative coordinates, so d <= N L), and the
-      rounding errors of the cofactors (a few units of 2^-53 times (d + L)^3, over |D|)
-      are well below that for such a volume: it cannot reach -LOCATE_TOL;
+      rounding error of each cofactor (below about 50 units of 2^-53 times
+      (d + L)^3, as for orient3d, over |D|) stays 20 times below that for such a
+      volume: the coordinate cannot reach -LOCATE_TOL;
     * a thinner one (flat tetrahedra: four points coplanar up to rounding) is a
       candidate of the points within 2 h + 1e-12 (G + L)^3 / A of the plane of its
       largest face (area A; h = |D| / 2A, its height over that face): farther off,
-      the cofactors of faces on both sides exceed their rounding errors (at most a
-      few units of 2^-53 times (d + L)^3, and d + L <= G + L), so both signs occur.
+      the cofactors of faces on both sides exceed their rounding errors (the same
+      bound, d + L <= G + L), so both signs occur: a coordinate far below zero.
 
     Among the candidates the coordinates are computed exactly as the brute force does
     (the same numpy operations), so the same maximum and the same smallest row win.
