@@ -2,6 +2,7 @@
 
     python benchmarks/bench_small.py [--repeats 5] [--footprints 10000] [--seed 0]
                                      [--no-rings] [--no-footprints] [--cpu] [--floor]
+                                     [--phases [--phase-footprints 200]]
 
 Part 1, rings: a regular n-gon (its vertices are cocircular, the exact in-circle stages
 run on every test) and the same ring with 10% radial jitter, n = 10, 40, 100, as one
@@ -25,6 +26,22 @@ jittered rings (lepp takes the fused path of lepp/tri/small.py there): the whole
 the fused kernels called directly with prepared arrays, the same dispatch with no work
 (an empty compiled function taking and returning the same arguments: numba's unboxing
 and boxing), the TriMesh construction, and Triangle's call; medians as in part 1.
+
+Part 4, ``--phases`` (alone; no JSON): where the time of a quality call (30 degrees,
+lepp's defaults) goes inside the fused kernels, for the jittered rings of 40 and 100
+vertices and the first ``--phase-footprints`` footprints (summed, per footprint).  The
+kernels that tri/small.small_refine calls are called one by one from Python, in its
+order and with its arguments, each on a fresh copy of the state it reads (so every call
+does the same work); each time is the fastest of 7 samples (`_best`), in process CPU
+time with ``--cpu``.  Rows: the whole call, small_cdt, small_refine (with and without the
+cleanup, and with no criterion: its fixed costs on the CDT), then find_apexes,
+fill_queue, refine_kernel (the insertions), thin (the cleanup), _needs_sweep,
+final_scan, _finish; the cost of one dispatch from Python with the mesh tuple
+(included in every kernel row), and the counts: insertions, Steiner vertices the
+cleanup removed again (wasted insertions), the cleanup's tries (try_remove calls, by a
+replica of thin's loop), output vertices and triangles, and Triangle's ('pq30').
+Footprints whose refinement needs more room than the first allocation (the kernel
+returns FULL) are left out of the phase rows (counted).
 
 Prints markdown tables and writes benchmarks/results/small.json.
 """
@@ -276,6 +293,195 @@ def floor(repeats):
             f"{r[k][0] * 1e6:.1f}" for k in fns) + " |", flush=True)
 
 
+# --------------------------------------------------------------------------- phases
+def _best(fn, setup=None, budget=0.05, samples=7):
+    """Fastest of `samples` means of back-to-back calls of fn (fn(setup()) when setup is
+    given: setup runs before each call and is not timed)."""
+    best = math.inf
+    for _ in range(samples):
+        k = 0
+        tot = 0.0
+        while tot < budget / samples:
+            a = setup() if setup else None
+            t0 = CLOCK()
+            if setup:
+                fn(a)
+            else:
+                fn()
+            tot += CLOCK() - t0
+            k += 1
+        best = min(best, tot / k)
+    return best
+
+
+def _phases_of(g, triangle):
+    """The phase times (seconds) and counts of one quality call on g (--phases)."""
+    import lepp
+    from lepp._codes import OK, NONE, SUPER
+    from lepp.refine2d import shape_bounds
+    from lepp.tri import small, thin
+    from lepp.tri import refine as K
+    from lepp.tri.state import Mesh, Marks, Queues, Trace, Bounds
+
+    xy = np.ascontiguousarray(g["vertices"], dtype=np.float64)
+    seg = np.ascontiguousarray(g["segments"], dtype=np.int64)
+    seeds = np.ascontiguousarray(g["holes"], dtype=np.float64).reshape(-1, 2)
+    mk = np.ones(len(seg), np.int32)
+    holes = g["holes"] if len(g["holes"]) else None
+    s2b, aspb, ex_rad, e_deg = shape_bounds(30.0, "angle", None)
+    shell = math.radians(60.0)
+    big_v, big_t = 50_000_000 + SUPER, 2 ** 63 - 1
+    st = small.small_cdt(xy, seg, seeds, mk, 0, False)
+    code, s, M0, n_tri0, seg_ends, seg_marker = st[:6]
+    if code != OK:
+        return None
+    copy = lambda: Mesh(*[a.copy() for a in M0])       # noqa: E731
+
+    def fused(M, cleanup, crit=True):
+        if crit:
+            return small.small_refine(M, n_tri0, seg_ends, seg_marker, xy, s, s2b, aspb,
+                                      ex_rad, 0, 0, 0.0, e_deg, -1.0, big_v, big_t, shell,
+                                      cleanup)
+        return small.small_refine(M, n_tri0, seg_ends, seg_marker, xy, s, -1.0, math.inf,
+                                  0.0, 0, 0, 0.0, 0.0, -1.0, big_v, big_t, shell, cleanup)
+
+    # the state small_refine makes before its queue loop (same sizes, same contents)
+    P, V, TW, C, VE, ALIVE = M0
+    n_v0 = P.shape[0]
+    B = Bounds(s2b, aspb, ex_rad, 0)
+
+    def start():
+        t_cap = max(ALIVE.shape[0], n_tri0 + 4 * n_v0 + 64)
+        v_cap = 3 * n_v0 + 32
+
+        def grown(a, n, fill):
+            out = np.full(n, fill, a.dtype)
+            out[:len(a)] = a
+            return out
+        Pn = np.zeros((v_cap, 2))
+        Pn[:n_v0] = P
+        M = Mesh(Pn, grown(V, 3 * t_cap, -1), grown(TW, 3 * t_cap, -1),
+                 grown(C, 3 * t_cap, 0), grown(VE, v_cap, -1), grown(ALIVE, t_cap, 0))
+        Km = Marks(np.full(t_cap, np.inf), np.full(t_cap, -1, np.int8),
+                   np.zeros(v_cap, np.uint8), np.zeros(v_cap, np.int32), seg_ends)
+        q = 2 * n_tri0 + 64
+        Q = Queues(np.empty(q), np.empty(q, np.int32), np.empty(q, np.int64),
+                   np.empty(q, np.int32), np.empty(q, np.int64))
+        CT = np.zeros(K.N_CT, np.int64)
+        CT[K.CUR_T] = NONE
+        CT[K.N_TRI] = n_tri0
+        CT[K.N_V] = n_v0
+        CT[K.N_ALIVE] = int(np.count_nonzero(ALIVE[:n_tri0]))
+        T = Trace(np.empty((1, 5)), np.empty(1), np.empty(1, np.int32),
+                  np.empty(1, np.int64), np.zeros(4, np.int64))
+        p = P[SUPER:n_v0]
+        ext = max(np.ptp(p[:, 0]), np.ptp(p[:, 1]))
+        mag = max(-p[:, 0].min(), p[:, 0].max(), -p[:, 1].min(), p[:, 1].max())
+        min_len2 = max(ext * 2.0 ** -36, mag * 2.0 ** -40) ** 2
+        return [M, Km, Q, T, CT, np.empty(v_cap + 16, np.int32), np.empty(256, np.int32),
+                min_len2]
+
+    def apexes(S):
+        K.find_apexes(S[0], n_tri0, shell, ex_rad, S[1].APEX)
+        return S
+
+    def fill(S):
+        K.fill_queue(S[0], S[1], S[2], S[4], 1, n_tri0, B)
+        return S
+
+    def refine(S):
+        M, Km, Q, T, CT, stack, starbuf, min_len2 = S
+        code = K.refine_kernel(M, Km, Q, T, CT, B, 0, 0.0, big_v, big_t, 200, 20000,
+                               stack, starbuf, False, min_len2, e_deg)
+        return code
+
+    S = refine(fill(apexes(start())))
+    if S != OK:
+        return None               # FULL: small_refine would grow its buffers
+    r = {}
+    r["call"] = _best(lambda: lepp.triangulate(g["vertices"], g["segments"], holes,
+                                               min_angle=30))
+    r["small_cdt"] = _best(lambda: small.small_cdt(xy, seg, seeds, mk, 0, False))
+    r["small_refine"] = _best(lambda M: fused(M, 1), copy)
+    r["small_refine, no cleanup"] = _best(lambda M: fused(M, 0), copy)
+    r["small_refine, no criterion"] = _best(lambda M: fused(M, 1, False), copy)
+    r["find_apexes"] = _best(apexes, start)
+    r["fill_queue"] = _best(fill, lambda: apexes(start()))
+    r["refine_kernel"] = _best(refine, lambda: fill(apexes(start())))
+    S = fill(apexes(start()))
+    refine(S)
+    M, Km, CT = S[0], S[1], S[4]
+    n_tri, n_v = int(CT[K.N_TRI]), int(CT[K.N_V])
+    snap = lambda: (Mesh(*[a.copy() for a in M]), Marks(*[a.copy() for a in Km]))  # noqa: E731
+    r["thin"] = _best(lambda a: thin.thin(a[0], a[1], B, thin.scratch(n_v), n_v0, n_v,
+                                          thin.MAX_PASSES), snap)
+    # the cleanup's tries: thin's loop, calling try_remove from here
+    Mc, Kc = snap()
+    Sc = thin.scratch(n_v)
+    tries = removed = 0
+    for _ in range(thin.MAX_PASSES):
+        got = 0
+        for v in range(n_v - 1, n_v0 - 1, -1):
+            if Sc.MARK[v] == 0 or Mc.VE[v] < 0:
+                continue
+            Sc.MARK[v] = 0
+            tries += 1
+            if thin.try_remove(Mc, Kc, B, Sc, v) == 0:
+                continue
+            got += 1
+            for w in Sc.W:
+                if w < 0:
+                    break
+                if w >= n_v0:
+                    Sc.NEXT[w] = 1
+        removed += got
+        if got == 0:
+            break
+        Sc.MARK[n_v0:n_v] = Sc.NEXT[n_v0:n_v]
+        Sc.NEXT[n_v0:n_v] = 0
+    n_v2 = thin.compact_vertices(Mc, Kc, n_v0, n_v, n_tri, np.empty(n_v, np.int32))
+    r["_needs_sweep"] = _best(lambda: small._needs_sweep(Mc, n_tri))
+    bufs = (np.empty(n_tri, np.int32), np.empty(n_tri, np.int32), np.empty(n_tri, np.int8))
+    r["final_scan"] = _best(lambda: K.final_scan(Mc, Kc, n_tri, B, *bufs))
+    r["_finish"] = _best(lambda: small._finish(Mc, n_tri, n_v2, xy, s, seg_marker))
+    r["dispatch"] = _best(lambda: small._needs_sweep(Mc, 0))
+    out = fused(copy(), 1)
+    t = triangle_call(triangle, g, "pq30")
+    counts = {"inserted": int(out[7][0]), "removed by the cleanup": int(out[7][6]),
+              "cleanup tries": tries, "output vertices": len(out[1]),
+              "output triangles": len(out[2]), "Triangle vertices": len(t["vertices"]),
+              "Triangle triangles": len(t["triangles"])}
+    assert removed == counts["removed by the cleanup"]
+    r["Triangle pq30"] = _best(lambda: triangle_call(triangle, g, "pq30"))
+    return r, counts
+
+
+def phases(n_footprints):
+    """Part 4 (see the module docstring)."""
+    import triangle
+    cases = [("jittered ring 40", [ring(40, 0.1)]), ("jittered ring 100", [ring(100, 0.1)]),
+             (f"footprints (first {n_footprints})", footprints(n_footprints, 0))]
+    for name, items in cases:
+        tot, cnt, left = {}, {}, 0
+        for g in items:
+            got = _phases_of(g, triangle)
+            if got is None:
+                left += 1
+                continue
+            for d, acc in zip(got, (tot, cnt)):
+                for k, v in d.items():
+                    acc[k] = acc.get(k, 0) + v
+        n = len(items) - left
+        note = f" ({left} left out: FULL)" if left else ""
+        print(f"\n{name}{note}: per input" + (" (mean)" if n > 1 else ""))
+        print("| phase | us |\n|---|---|")
+        for k, v in tot.items():
+            print(f"| {k} | {v / n * 1e6:.1f} |")
+        print("| count | per input |\n|---|---|")
+        for k, v in cnt.items():
+            print(f"| {k} | {v / n:.1f} |", flush=True)
+
+
 # --------------------------------------------------------------------------- main
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -289,6 +495,10 @@ def main(argv=None):
     ap.add_argument("--no-footprints", action="store_true")
     ap.add_argument("--floor", action="store_true",
                     help="only part 3: where the time of one small call goes")
+    ap.add_argument("--phases", action="store_true",
+                    help="only part 4: the time of a quality call per phase of the fused "
+                         "kernels")
+    ap.add_argument("--phase-footprints", type=int, default=200)
     ap.add_argument("--cpu", action="store_true",
                     help="time the process's CPU time instead of wall time (a loaded "
                          "machine preempts both contenders; CPU time leaves that out)")
@@ -316,6 +526,9 @@ def main(argv=None):
 
     if args.floor:
         floor(args.repeats)
+        return
+    if args.phases:
+        phases(args.phase_footprints)
         return
     results = {"rings": [], "footprints": []}
     if not args.no_rings:
