@@ -314,8 +314,10 @@ def _best(fn, setup=None, budget=0.05, samples=7):
     return best
 
 
-def _phases_of(g, triangle):
-    """The phase times (seconds) and counts of one quality call on g (--phases)."""
+def _phases_of(g, triangle, budget=0.05):
+    """The phase times (seconds) and counts of one quality call on g (--phases), or None
+    when the refinement needs more room than small_refine allocates first.  Checks that
+    the kernels called one by one make the fused call's mesh (its sizes, its removals)."""
     import lepp
     from lepp._codes import OK, NONE, SUPER
     from lepp.refine2d import shape_bounds
@@ -399,6 +401,7 @@ def _phases_of(g, triangle):
     if S != OK:
         return None               # FULL: small_refine would grow its buffers
     r = {}
+    _best = (lambda f, setup=None, _b=globals()["_best"]: _b(f, setup, budget))  # noqa: E731
     r["call"] = _best(lambda: lepp.triangulate(g["vertices"], g["segments"], holes,
                                                min_angle=30))
     r["small_cdt"] = _best(lambda: small.small_cdt(xy, seg, seeds, mk, 0, False))
@@ -452,6 +455,8 @@ def _phases_of(g, triangle):
               "output triangles": len(out[2]), "Triangle vertices": len(t["vertices"]),
               "Triangle triangles": len(t["triangles"])}
     assert removed == counts["removed by the cleanup"]
+    assert n_v2 - SUPER == counts["output vertices"]
+    assert int(CT[K.N_INSERTED]) == counts["inserted"]
     r["Triangle pq30"] = _best(lambda: triangle_call(triangle, g, "pq30"))
     return r, counts
 

@@ -432,3 +432,26 @@ def _fused_digests(check_taken=True):
             m = lepp.triangulate(xy, seg, holes, **opts)
             out.append([digest(m), m.report.get("inserted"), m.complete])
     return out
+
+
+def test_bench_small_phases_replays_the_fused_call():
+    """benchmarks/bench_small.py --phases calls the kernels of small_refine one by one:
+    they make the fused call's mesh (insertions, removals, output size: asserted inside
+    _phases_of), and its count of the cleanup's tries is at least its removals."""
+    import os
+    import sys
+    import triangle
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "benchmarks"))
+    try:
+        import bench_small as BS
+    finally:
+        sys.path.pop(0)
+    for g in (BS.ring(40, 0.1), BS.ring(100, 0.1)):
+        times, counts = BS._phases_of(g, triangle, budget=1e-4)
+        m = lepp.triangulate(g["vertices"], g["segments"], min_angle=30)
+        assert counts["inserted"] == m.report["inserted"]
+        assert counts["removed by the cleanup"] == m.report["removed"] > 0
+        assert counts["output vertices"] == len(m.points)
+        assert counts["output triangles"] == len(m.triangles)
+        assert counts["cleanup tries"] > counts["removed by the cleanup"]
+        assert all(t > 0 for t in times.values())
