@@ -3,6 +3,7 @@
     python benchmarks/bench_small.py [--repeats 5] [--footprints 10000] [--seed 0]
                                      [--no-rings] [--no-footprints] [--cpu] [--floor]
                                      [--phases [--phase-footprints 200]]
+                                     [--perf-loop SECONDS [--perf-input jittered100]]
 
 Part 1, rings: a regular n-gon (its vertices are cocircular, the exact in-circle stages
 run on every test) and the same ring with 10% radial jitter, n = 10, 40, 100, as one
@@ -42,6 +43,18 @@ cleanup removed again (wasted insertions), the cleanup's tries (try_remove calls
 replica of thin's loop), output vertices and triangles, and Triangle's ('pq30').
 Footprints whose refinement needs more room than the first allocation (the kernel
 returns FULL) are left out of the phase rows (counted).
+
+Part 5, ``--perf-loop S`` (alone): for profiling the kernels by name with Linux
+``perf``.  Compiles and warms up, writes /tmp/perf-<pid>.map (the address of every
+function in the code of lepp's compiled kernels, which numba keeps only when it compiled
+them in this process: run with an empty ``NUMBA_CACHE_DIR``), then runs q30 calls on
+``--perf-input`` (``jittered40``, ``jittered100`` or ``footprints``: the first 2,000)
+for S seconds of CPU time.  With ``PERF_CTL`` naming a perf control FIFO, the counters
+are enabled only around the loop (not during the compile)::
+
+    mkfifo /tmp/ctl; NUMBA_CACHE_DIR=$(mktemp -d) PERF_CTL=/tmp/ctl perf record -D -1 \
+        --control=fifo:/tmp/ctl -o perf.data python benchmarks/bench_small.py --perf-loop 8
+    perf report -i perf.data --no-children --sort symbol
 
 Prints markdown tables and writes benchmarks/results/small.json.
 """
@@ -487,6 +500,90 @@ def phases(n_footprints):
             print(f"| {k} | {v / n:.1f} |", flush=True)
 
 
+# --------------------------------------------------------------------------- perf
+def _perf_name(name):
+    """lepp.tri.thin._clip from numba's mangled _ZN4lepp3tri4thin5_clipB...."""
+    import re
+    m = re.match(r"_ZN(.*?)B\d", name)
+    if not m:
+        return name[:80]
+    s, parts, i = m.group(1), [], 0
+    while i < len(s) and s[i].isdigit():
+        j = i
+        while s[j].isdigit():
+            j += 1
+        k = int(s[i:j])
+        parts.append(s[j:j + k])
+        i = j + k
+    return ".".join(parts) or name[:80]
+
+
+def write_perf_map():
+    """/tmp/perf-<pid>.map: start, size and name of each function defined in the code
+    libraries of lepp's compiled kernels (sizes: up to the next function's start).
+    Returns the number of functions (0 when the kernels came from numba's cache, which
+    keeps no function list)."""
+    import os
+    import numba
+    found = set()
+    for modname, mod in list(sys.modules.items()):
+        if not modname.startswith("lepp"):
+            continue
+        for v in list(vars(mod).values()):
+            if not isinstance(v, numba.core.dispatcher.Dispatcher):
+                continue
+            for cres in v.overloads.values():
+                lib = cres.library
+                module = getattr(lib, "_final_module", None)
+                if module is None:
+                    continue
+                for f in module.functions:
+                    if f.is_declaration:
+                        continue
+                    try:
+                        a = lib.get_pointer_to_function(f.name)
+                    except Exception:      # not in the JIT's symbol table
+                        a = 0
+                    if a:
+                        found.add((a, f.name))
+    rows = sorted(found)
+    with open(f"/tmp/perf-{os.getpid()}.map", "w") as out:
+        for i, (a, name) in enumerate(rows):
+            size = rows[i + 1][0] - a if i + 1 < len(rows) else 4096
+            out.write(f"{a:x} {min(size, 1 << 20):x} {_perf_name(name)}\n")
+    return len(rows)
+
+
+def perf_loop(seconds, which):
+    """Part 5 (see the module docstring)."""
+    import os
+    import lepp
+    items = ({"jittered40": [ring(40, 0.1)], "jittered100": [ring(100, 0.1)]}.get(which)
+             or footprints(2000, 0))
+    calls = [(g["vertices"], g["segments"], g["holes"] if len(g["holes"]) else None)
+             for g in items]
+    for c in calls:
+        lepp.triangulate(*c, min_angle=30)
+    print(f"perf map: {write_perf_map()} functions", flush=True)
+    ctl = os.environ.get("PERF_CTL")
+    if ctl:
+        with open(ctl, "w") as f:
+            f.write("enable\n")
+    gc.disable()
+    t0 = time.process_time()
+    n = 0
+    while time.process_time() - t0 < seconds:
+        for c in calls:
+            lepp.triangulate(*c, min_angle=30)
+            n += 1
+    t = time.process_time() - t0
+    if ctl:
+        with open(ctl, "w") as f:
+            f.write("disable\n")
+    gc.enable()
+    print(f"{n} calls, {t / n * 1e6:.1f} us per call (CPU time)")
+
+
 # --------------------------------------------------------------------------- main
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -504,6 +601,10 @@ def main(argv=None):
                     help="only part 4: the time of a quality call per phase of the fused "
                          "kernels")
     ap.add_argument("--phase-footprints", type=int, default=200)
+    ap.add_argument("--perf-loop", type=float, default=None, metavar="SECONDS",
+                    help="only part 5: q30 calls for SECONDS of CPU time, for perf")
+    ap.add_argument("--perf-input", default="jittered100",
+                    choices=("jittered40", "jittered100", "footprints"))
     ap.add_argument("--cpu", action="store_true",
                     help="time the process's CPU time instead of wall time (a loaded "
                          "machine preempts both contenders; CPU time leaves that out)")
@@ -534,6 +635,9 @@ def main(argv=None):
         return
     if args.phases:
         phases(args.phase_footprints)
+        return
+    if args.perf_loop is not None:
+        perf_loop(args.perf_loop, args.perf_input)
         return
     results = {"rings": [], "footprints": []}
     if not args.no_rings:
