@@ -705,65 +705,198 @@ def _on_edge(X, pa, pb, u, tol):
                              (off <= END_ULPS * np.finfo(np.float64).eps * scale))
 
 
+_CELL_CHUNK = 1 << 17     # grid columns per batch of check (9)'s fast path
+
+
+def _facet_columns(X, lo, hi, k, f, r, base, dims, h, pad):
+    """Check (9)'s grid cells, step 1: for (facet, row) pairs (f, r) (row r of the grid
+    along axis j, facets of dominant normal axis k, i = k + 1, j = k + 2 mod 3), the
+    columns along i of that row that the facet's projection (along k) meets, widened by
+    pad: (f, r, first column, column count), rows it does not meet dropped.
+
+        j ^  row r, widened by pad       the facet's three edges clipped to the strip
+          | +---------------------+ y1   y0 <= y <= y1 give the facet's i-range in it
+          | |    .____________    |      (its part in the strip is a convex polygon
+          | +---/------------/----+ y0   whose vertices lie on the clipped edges), then
+          |    /____________/            the columns, widened by pad
+          +---------------------------> i
+
+    A superset: the clipped parameter t is rounded (by much, relative to the strip, for an
+    edge nearly along i), so each edge's range is widened by a bound on that rounding
+    and then cut to the edge's own range."""
+    i, j = (k + 1) % 3, (k + 2) % 3
+    y0 = base[j] + r * h - pad
+    y1 = base[j] + (r + 1) * h + pad
+    rlo = np.full(len(f), np.inf)
+    rhi = np.full(len(f), -np.inf)
+    eps = np.finfo(np.float64).eps
+    with np.errstate(all="ignore"):
+        for a, b in ((0, 1), (1, 2), (2, 0)):
+            ai, bi, aj, bj = X[f, a, i], X[f, b, i], X[f, a, j], X[f, b, j]
+            hit = (np.maximum(aj, bj) >= y0) & (np.minimum(aj, bj) <= y1)
+            dj = bj - aj
+            flat = dj == 0
+            ta = np.where(flat, 0.0, (y0 - aj) / dj)
+            tb = np.where(flat, 1.0, (y1 - aj) / dj)
+            t0 = np.clip(np.minimum(ta, tb), 0.0, 1.0)
+            t1 = np.clip(np.maximum(ta, tb), 0.0, 1.0)
+            di = bi - ai
+            xa, xb = ai + t0 * di, ai + t1 * di
+            err = np.where(flat, 0.0, 8 * eps * (np.abs(di) / np.abs(dj)) *
+                           (np.abs(y0) + np.abs(y1) + np.abs(aj) + np.abs(bj)))
+            err = np.nan_to_num(err, nan=np.inf) + 8 * eps * (np.abs(ai) + np.abs(bi))
+            elo = np.maximum(np.minimum(xa, xb) - err, np.minimum(ai, bi))
+            ehi = np.minimum(np.maximum(xa, xb) + err, np.maximum(ai, bi))
+            rlo = np.where(hit, np.minimum(rlo, elo), rlo)
+            rhi = np.where(hit, np.maximum(rhi, ehi), rhi)
+    some = rlo <= rhi
+    f, r, rlo, rhi = f[some], r[some], rlo[some], rhi[some]
+    c0 = np.clip(np.floor((rlo - pad - base[i]) / h), 0, dims[i] - 1).astype(np.int64)
+    c1 = np.clip(np.floor((rhi + pad - base[i]) / h), 0, dims[i] - 1).astype(np.int64)
+    return f, r, c0, c1 - c0 + 1
+
+
+def _facet_cells(X, nrm, lo, hi, k, f, r, c0, nc, base, dims, h, pad, tol):
+    """Check (9)'s grid cells, step 2: the columns (f, r, c0 .. c0 + nc - 1) of step 1
+    (_facet_columns) expanded to the cells along k that can hold the centroid of a face
+    within tol of the facet's plane (a centroid in the column, within tol of the plane
+    along its normal, is within tol / |n_k| along k of the plane over the column square:
+    k = o_k + s_i (x - o_i) + s_j (y - o_j), |s_i|, |s_j| <= 1 as k is dominant), cut
+    to the facet's box; widened by pad.  Returns (facets, cell keys), each pair once."""
+    i, j = (k + 1) % 3, (k + 2) % 3
+    rep = np.repeat(np.arange(len(f)), nc)
+    c = c0[rep] + np.arange(len(rep)) - np.repeat(np.cumsum(nc) - nc, nc)
+    f, r = f[rep], r[rep]
+    x0, x1 = base[i] + c * h - pad, base[i] + (c + 1) * h + pad
+    y0, y1 = base[j] + r * h - pad, base[j] + (r + 1) * h + pad
+    n = nrm[f]
+    si, sj = -n[:, i] / n[:, k], -n[:, j] / n[:, k]
+    o = X[f, 0]
+    gx0, gx1 = si * (x0 - o[:, i]), si * (x1 - o[:, i])
+    gy0, gy1 = sj * (y0 - o[:, j]), sj * (y1 - o[:, j])
+    zpad = 2.0 * tol / np.abs(n[:, k]) + pad
+    zlo = np.maximum(o[:, k] + np.minimum(gx0, gx1) + np.minimum(gy0, gy1) - zpad,
+                     lo[f, k] - pad)
+    zhi = np.minimum(o[:, k] + np.maximum(gx0, gx1) + np.maximum(gy0, gy1) + zpad,
+                     hi[f, k] + pad)
+    z0 = np.clip(np.floor((zlo - base[k]) / h), 0, dims[k] - 1).astype(np.int64)
+    z1 = np.clip(np.floor((zhi - base[k]) / h), 0, dims[k] - 1).astype(np.int64)
+    nz = np.where(zlo <= zhi, z1 - z0 + 1, 0)
+    rep = np.repeat(np.arange(len(f)), nz)
+    z = z0[rep] + np.arange(len(rep)) - np.repeat(np.cumsum(nz) - nz, nz)
+    cell = [None, None, None]
+    cell[i], cell[j], cell[k] = c[rep], r[rep], z
+    return f[rep], (cell[0] * dims[1] + cell[1]) * dims[2] + cell[2]
+
+
 def _triangle_facets(V, TF, ids, faces, A, B, C, cen, area, on_boundary, covered, tol,
                      diam):
-    """A fast path of check (9) for triangle facets on the boundary: the boundary
-    faces of the mesh in the plane of each (vertices within tol) whose centroid lies in
-    it, found through a uniform grid of the face centroids (cell: the 90th percentile
-    of the facet extents; a smaller facet's box meets at most 2 x 2 x 2 cells), must
-    have its area.
-    Returns the facets that pass (marking their faces `covered`); the caller checks the
-    others (larger facets, internal facets, failures) one by one."""
-    X0, X1, X2 = V[TF[:, 0]], V[TF[:, 1]], V[TF[:, 2]]
-    lo = np.minimum(np.minimum(X0, X1), X2) - tol
-    hi = np.maximum(np.maximum(X0, X1), X2) + tol
-    ext = (hi - lo).max(axis=1)
-    h = float(np.percentile(ext, 90)) * (1 + 1e-9)
-    small = ext <= h                     # the others are left to the caller's loop
-    TF, ids, X0, X1, X2, lo, hi = (x[small] for x in (TF, ids, X0, X1, X2, lo, hi))
-    bf = np.flatnonzero(on_boundary)     # boundary faces only: see the docstring
-    base = np.minimum(lo.min(axis=0), cen[bf].min(axis=0))
-    cell = np.floor((cen[bf] - base) / h).astype(np.int64)
-    dims = np.maximum(cell.max(axis=0), np.floor((hi.max(axis=0) - base) / h)) + 3
-    dims = dims.astype(np.int64)
-    ck = (cell[:, 0] * dims[1] + cell[:, 1]) * dims[2] + cell[:, 2]
-    order = bf[np.argsort(ck, kind="stable")]
-    cks = np.sort(ck, kind="stable")
-    c0 = np.floor((lo - base) / h).astype(np.int64)
-    fi_list, fc_list = [], []
-    for dx in (0, 1):
-        for dy in (0, 1):
-            for dz in (0, 1):
-                c = c0 + np.array([dx, dy, dz])
-                key = (c[:, 0] * dims[1] + c[:, 1]) * dims[2] + c[:, 2]
-                a = np.searchsorted(cks, key, side="left")
-                b = np.searchsorted(cks, key, side="right")
-                n = b - a
-                fi = np.repeat(np.arange(len(TF)), n)
-                start = np.repeat(a - np.r_[0, np.cumsum(n)[:-1]], n)
-                fc = order[start + np.arange(n.sum())]
-                fi_list.append(fi)
-                fc_list.append(fc)
-    fi = np.concatenate(fi_list)
-    fc = np.concatenate(fc_list)
+    """A fast path of check (9) for triangle facets (TF, int (m, 3); their facet indices
+    `ids`) on the boundary: the boundary faces of the mesh with their three vertices in
+    the facet's box and within tol of its plane, whose centroid lies in the facet (within
+    1e-9 of its heights), must have its area.  The candidates come from a uniform grid
+    of the boundary faces' centroids (cell: the median extent of the boundary faces,
+    doubled while the facets meet too many cells): every cell that the facet, widened by
+    tol and rounding, meets (_facet_columns, _facet_cells; rows and columns in the plane
+    of the normal's two smaller axes), so a long thin facet (an STL fan or cylinder wall)
+    costs its cells, not its box's.  A face missed by the grid can only make a facet
+    fail here.  Returns the facets that pass (marking their faces `covered`); the caller
+    checks the others (degenerate and internal facets, failures) one by one."""
+    X = V[TF]                                   # (m, corner, axis)
+    X0, X1, X2 = X[:, 0], X[:, 1], X[:, 2]
     nrm = np.cross(X1 - X0, X2 - X0)
     farea = 0.5 * np.linalg.norm(nrm, axis=1)
-    nrm = nrm / (2.0 * farea)[:, None]
-    keep = np.ones(len(fi), bool)
-    for X in (A, B, C):
-        keep &= np.abs(((X[fc] - X0[fi]) * nrm[fi]).sum(1)) <= tol
-    fi, fc = fi[keep], fc[keep]
-    # centroid inside the facet triangle (barycentric signs along the normal)
-    q = cen[fc]
-    inside = np.ones(len(fi), bool)
-    for P0, P1 in ((X0, X1), (X1, X2), (X2, X0)):
-        w = (np.cross(P1[fi] - P0[fi], q - P0[fi]) * nrm[fi]).sum(1)
-        inside &= w >= -1e-9 * (2.0 * farea[fi])
-    fi, fc = fi[inside], fc[inside]
-    # a face in two facets' cells is listed once per cell pair: unique pairs
-    pair = np.unique(fi * np.int64(len(faces)) + fc)
-    fi, fc = pair // len(faces), pair % len(faces)
-    got_b = np.bincount(fi, weights=area[fc], minlength=len(TF))
+    with np.errstate(all="ignore"):
+        nrm = nrm / (2.0 * farea)[:, None]
+    good = (farea > 0) & np.isfinite(nrm).all(axis=1) & np.isfinite(X).all(axis=(1, 2))
+    X, ids, nrm, farea = X[good], ids[good], nrm[good], farea[good]
+    bf = np.flatnonzero(on_boundary)
+    if len(X) == 0 or len(bf) == 0:
+        return set()
+    X0, X1, X2 = X[:, 0], X[:, 1], X[:, 2]
+    lo = X.min(axis=1) - tol
+    hi = X.max(axis=1) + tol
+    Q = cen[bf]
+    eps = np.finfo(np.float64).eps
+    pad = 2.0 * tol + 2e-9 * diam + 64 * eps * max(float(np.abs(X).max()),
+                                                   float(np.abs(Q).max()))
+    base = Q.min(axis=0)
+    span = float((Q.max(axis=0) - base).max())
+    bl = np.minimum(np.minimum(A[bf], B[bf]), C[bf])
+    bh = np.maximum(np.maximum(A[bf], B[bf]), C[bf])
+    h = max(float(np.median((bh - bl).max(axis=1))), 4e-6 * span, pad)
+    if not (h > 0 and np.isfinite(h)):
+        return set()
+    kax = np.argmax(np.abs(nrm), axis=1)
+    budget = 32 * (len(bf) + len(X)) + (1 << 20)
+    while True:   # coarser cells while the facets meet too many
+        cell = np.floor((Q - base) / h).astype(np.int64)
+        dims = cell.max(axis=0) + 1
+        rows, total = [], 0
+        for k in range(3):
+            j = (k + 2) % 3
+            g = np.flatnonzero(kax == k)
+            r0 = np.clip(np.floor((lo[g, j] - pad - base[j]) / h), 0, dims[j] - 1)
+            r1 = np.clip(np.floor((hi[g, j] + pad - base[j]) / h), 0, dims[j] - 1)
+            nr = (r1 - r0 + 1).astype(np.int64)
+            rows.append((g, r0.astype(np.int64), nr))
+            total += int(nr.sum())
+        if total > budget:
+            h *= 2.0
+            continue
+        cols = []
+        for k, (g, r0, nr) in enumerate(rows):
+            rep = np.repeat(np.arange(len(g)), nr)
+            r = r0[rep] + np.arange(len(rep)) - np.repeat(np.cumsum(nr) - nr, nr)
+            cols.append(_facet_columns(X, lo, hi, k, g[rep], r, base, dims, h, pad))
+            total += int(cols[-1][3].sum())
+        if total <= 2 * budget:
+            break
+        h *= 2.0
+    ck = (cell[:, 0] * dims[1] + cell[:, 1]) * dims[2] + cell[:, 2]
+    o = np.argsort(ck, kind="stable")
+    order, cks = bf[o], ck[o]
+    fis, fcs = [], []
+    for k, (f, r, c0, nc) in enumerate(cols):
+        ends = np.cumsum(nc)
+        s = 0
+        while s < len(f):
+            done = int(ends[s - 1]) if s else 0
+            e = min(len(f), max(s + 1, int(np.searchsorted(ends, done + _CELL_CHUNK,
+                                                           side="right"))))
+            fi, key = _facet_cells(X, nrm, lo, hi, k, f[s:e], r[s:e], c0[s:e], nc[s:e],
+                                   base, dims, h, pad, tol)
+            s = e
+            a = np.searchsorted(cks, key, side="left")
+            n = np.searchsorted(cks, key, side="right") - a
+            fi = np.repeat(fi, n)
+            fc = order[np.repeat(a - (np.cumsum(n) - n), n) + np.arange(int(n.sum()))]
+            # its centroid near the plane (implied by the next tests: a cheap first cut),
+            # the face's box in the facet's (widened) box, its vertices within tol of
+            # the plane
+            q = cen[fc]
+            keep = np.abs(((q - X0[fi]) * nrm[fi]).sum(1)) <= tol + pad
+            fi, fc = fi[keep], fc[keep]
+            keep = np.ones(len(fi), bool)
+            for Y in (A, B, C):
+                Yc = Y[fc]
+                keep &= np.all(Yc >= lo[fi], axis=1) & np.all(Yc <= hi[fi], axis=1)
+            fi, fc = fi[keep], fc[keep]
+            keep = np.ones(len(fi), bool)
+            for Y in (A, B, C):
+                keep &= np.abs(((Y[fc] - X0[fi]) * nrm[fi]).sum(1)) <= tol
+            fi, fc = fi[keep], fc[keep]
+            # centroid inside the facet triangle (barycentric signs along the normal)
+            q = cen[fc]
+            inside = np.ones(len(fi), bool)
+            for P0, P1 in ((X0, X1), (X1, X2), (X2, X0)):
+                w = (np.cross(P1[fi] - P0[fi], q - P0[fi]) * nrm[fi]).sum(1)
+                inside &= w >= -1e-9 * (2.0 * farea[fi])
+            fis.append(fi[inside])
+            fcs.append(fc[inside])
+    fi = np.concatenate(fis) if fis else np.zeros(0, np.int64)
+    fc = np.concatenate(fcs) if fcs else np.zeros(0, np.int64)
+    got_b = np.bincount(fi, weights=area[fc], minlength=len(X))
     slack = 1e-9 * farea + 1e-12 * diam * diam
     ok = np.abs(got_b - farea) <= slack
     covered[fc[ok[fi]]] = True
