@@ -502,6 +502,12 @@ def maybe_bad(M, K, t, B):
     closing scan, the cleanup's check), so that badness, a large function called with
     every array of the mesh, runs only for the few that may be bad."""
     s2, lmax, area2, corner = tri_quality(M, t)
+    return maybe_bad_q(K, t, B, s2, lmax, area2)
+
+
+@njit(refcount=False, inline="always")
+def maybe_bad_q(K, t, B, s2, lmax, area2):
+    """maybe_bad from t's tri_quality values (s2, lmax, area2) already computed."""
     return s2 < B.s2b or lmax / area2 > B.aspb or 0.5 * area2 > K.AMAX[t]
 
 

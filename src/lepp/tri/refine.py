@@ -27,8 +27,8 @@ from .topology import split_edge, split_triangle
 from .delaunay import legalize_around, legalize_star, lawson
 from .lepp import choose_point
 from .placement import size_key
-from .criteria import (tri_quality, badness, maybe_bad, wedge_vectors, vectors_angle,
-                       angle_at_least, EXEMPT_NONE)
+from .criteria import (tri_quality, badness, maybe_bad, maybe_bad_q, wedge_vectors,
+                       vectors_angle, angle_at_least, EXEMPT_NONE)
 
 # CT slots
 N_TRI = 0          # triangle slots in use
@@ -482,21 +482,9 @@ def refine_kernel(M, K, Q, T, CT, B, variant, centroid, max_v, max_t, per_target
 @njit(refcount=False)
 def scan_bad(M, K, n_tri, B, out, exempt_out, cause_out):
     """Slots of the bad triangles (into `out`) and of the exempt ones (into exempt_out,
-    their cause, a criteria.EXEMPT_* code, into cause_out); returns both counts."""
-    ALIVE = M.ALIVE
-    n = 0
-    m = 0
-    for t in range(n_tri):
-        if ALIVE[t] == 0 or not maybe_bad(M, K, t, B):   # else neither bad nor exempt
-            continue
-        bad, key, ex = badness(M, K, t, B)
-        if bad:
-            out[n] = t
-            n += 1
-        if ex != EXEMPT_NONE:
-            exempt_out[m] = t
-            cause_out[m] = ex
-            m += 1
+    their cause, a criteria.EXEMPT_* code, into cause_out); returns both counts
+    (final_scan without its smallest angles)."""
+    n, m, smin, smin_ok = final_scan(M, K, n_tri, B, out, exempt_out, cause_out)
     return n, m
 
 
@@ -520,7 +508,7 @@ def final_scan(M, K, n_tri, B, out, exempt_out, cause_out):
         if s2 < smin:
             smin = s2
         ex = EXEMPT_NONE
-        if s2 < B.s2b or lmax / area2 > B.aspb or 0.5 * area2 > K.AMAX[t]:   # maybe_bad
+        if maybe_bad_q(K, t, B, s2, lmax, area2):     # else neither bad nor exempt
             bad, key, ex = badness(M, K, t, B)
             if bad:
                 out[n] = t
