@@ -34,32 +34,39 @@ cases = {"lblock": Z.lblock, "cavity": Z.box_with_cavity, "two_regions": Z.two_r
          "hex_prism": Z.hex_prism, "bumpy_sphere": Z.bumpy_sphere,
          "spheroid_2400": sph_surface, "torus_2400": tor, "stl_block_hole": Z.stl_block_hole,
          "stl_bracket": Z.stl_bracket}
-argv = [a for a in sys.argv[1:] if a != "--no-merge"]
-merge = None if len(argv) == len(sys.argv) - 1 else False
-names = argv[0].split(",") if len(argv) > 0 else list(cases) + ["spheroid62"]
-ang = float(argv[1]) if len(argv) > 1 else 15.0
-for name in names:
-    t = time.perf_counter()
-    if name == "spheroid62":
-        m = lepp.tetrahedralize(solids.spheroid_points(), min_dihedral=ang)
-        chk = "-"
-    else:
-        kw, vol = cases[name]()
-        m = lepp.tetrahedralize(**kw, min_dihedral=ang, max_volume=vol / 3000,
-                                merge_coplanar=merge)
-        groups = (m.report.get("merged_facets") or {}).get("groups")
-        try:
-            check_plc_tetmesh(m.points, m.tets, m.neighbors, kw["vertices"], kw["facets"],
-                              volume=vol, holes=kw.get("holes"), delaunay=False,
-                              coplanar=groups)
-            chk = "pass"
-        except Exception as e:
-            chk = "FAIL " + str(e)[:60]
-    dt = time.perf_counter() - t
-    if len(m.tets):
-        s = tet_summary(m.points, m.tets)
-        md, q = s["min_dihedral"], s["q_min"]
-    else:
-        md = q = float("nan")
-    print(f"{name:16s} tets {len(m.tets):7d} verts {len(m.points):6d} min_dih {md:6.2f} q_min {q:.4f} "
-          f"complete {m.complete} check {chk} {dt:.2f}s reason {m.report.get('reason', '')!s:.80}", flush=True)
+
+
+def main():
+    argv = [a for a in sys.argv[1:] if a != "--no-merge"]
+    merge = None if len(argv) == len(sys.argv) - 1 else False
+    names = argv[0].split(",") if len(argv) > 0 else list(cases) + ["spheroid62"]
+    ang = float(argv[1]) if len(argv) > 1 else 15.0
+    for name in names:
+        t = time.perf_counter()
+        if name == "spheroid62":
+            m = lepp.tetrahedralize(solids.spheroid_points(), min_dihedral=ang)
+            chk = "-"
+        else:
+            kw, vol = cases[name]()
+            m = lepp.tetrahedralize(**kw, min_dihedral=ang, max_volume=vol / 3000,
+                                    merge_coplanar=merge)
+            groups = (m.report.get("merged_facets") or {}).get("groups")
+            try:
+                check_plc_tetmesh(m.points, m.tets, m.neighbors, kw["vertices"], kw["facets"],
+                                  volume=vol, holes=kw.get("holes"), delaunay=False,
+                                  coplanar=groups)
+                chk = "pass"
+            except Exception as e:
+                chk = "FAIL " + str(e)[:60]
+        dt = time.perf_counter() - t
+        if len(m.tets):
+            s = tet_summary(m.points, m.tets)
+            md, q = s["min_dihedral"], s["q_min"]
+        else:
+            md = q = float("nan")
+        print(f"{name:16s} tets {len(m.tets):7d} verts {len(m.points):6d} min_dih {md:6.2f} q_min {q:.4f} "
+              f"complete {m.complete} check {chk} {dt:.2f}s reason {m.report.get('reason', '')!s:.80}", flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,280 @@
+"""Ensembles of perturbed copies of bench_tet_targets.py's inputs (issue 14).
+
+    python benchmarks/bench_tet_ensemble.py [--inputs a,b] [--n 5] [--seed 0] [--quick]
+        [--min-dihedral 15] [--no-merge] [--no-rotate] [--volume-divisor 3000]
+        [--copy K] [--verbose] [--json OUT]
+
+A single run of one input is not robust: a change of about 1e-15 in one subface
+circumcentre can move a row of bench_tet_targets.py from 18 degrees to 0.14.  Here each
+input runs as N copies that pose the same problem: a random rotation, a uniform scale
+(log-uniform in [1/4, 4]) and shift (up to twice the scaled diameter per coordinate), a
+random order of the vertices and of the facets (facet markers follow), each facet ring
+started at a random vertex (its orientation kept), hole and region points moved with the
+vertices, and max_volume = volume / 3000 (as bench_tet_targets) times s^3 and a factor
+log-uniform in [0.8, 1.25] (region volume bounds scaled the same).  Copy k of an input
+draws from numpy's generator seeded with (seed, crc32(name), k), so it does not depend
+on which other inputs run; --copy K runs that copy alone (to rerun a bad one).
+--no-rotate keeps the axes (scale, shift, orders and factor only).  spheroid62 is the
+paper's 62 points (the domain is their hull, no volume bound: the factor is unused).
+
+Every PLC result goes through the independent checker (check_plc_tetmesh,
+delaunay=False, against the merged coplanar groups and the scaled exact volume);
+spheroid62 through check_tetmesh (delaunay=False, convex=False: points added on a hull
+triangle are off its plane by rounding, and the exact convexity test fails already on
+the unperturbed input).  Per input one line: copies complete
+/ N, smallest dihedral median / min / max, vertices and seconds medians, medians of
+report["improvement"]'s failed_insertions, redirections_exhausted and given_up_why
+(by reason), copies with the vertex budget hit, checker failures; then an "all" line.
+Run in one process; a warm numba cache is assumed (else the first copy compiles).
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+import zlib
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path[:0] = [HERE] + [os.path.normpath(os.path.join(HERE, "..", d)) for d in ("tests", "src")]
+import numpy as np
+
+import lepp
+import bench_tet_targets as BT
+from lepp.quality import tet_summary
+from lepp.report import solids
+from lepp.tet.check import check_plc_tetmesh, check_tetmesh
+
+NAMES = list(BT.cases) + ["spheroid62"]
+SLOW = ("spheroid_2400", "torus_2400", "stl_block_hole", "stl_bracket", "bumpy_sphere")
+QUICK = [n for n in NAMES if n not in SLOW]
+VOLUME_DIVISOR = 3000.0          # bench_tet_targets' max_volume = volume / 3000
+GIVE_UP = ("tries", "failed", "stalled", "budget", "resolution")
+
+
+def base_input(name):
+    """(tetrahedralize keyword arguments, exact volume or None) of one input."""
+    if name == "spheroid62":
+        return dict(points=solids.spheroid_points()), None
+    return BT.cases[name]()
+
+
+def copy_rng(seed, name, k):
+    return np.random.default_rng([int(seed), zlib.crc32(name.encode()), int(k)])
+
+
+def random_rotation(rng):
+    """A rotation matrix (det +1) drawn uniformly (QR of a Gaussian matrix, signs fixed)."""
+    Q, R = np.linalg.qr(rng.normal(size=(3, 3)))
+    Q = Q * np.sign(np.diag(R))
+    if np.linalg.det(Q) < 0:
+        Q[:, 0] = -Q[:, 0]
+    return Q
+
+
+def _is_ring(f):
+    return len(f) > 0 and np.ndim(f[0]) == 0
+
+
+def perturb(kw, vol, rng, rotate=True):
+    """A copy of the input posing the same problem.  Returns (kw, volume, info): info
+    holds the rotation R, scale s, shift t (x -> s R x + t), the vertex order perm (new
+    vertex i is old vertex perm[i]), the facet order (new facet j is old facet
+    facet_order[j]) and the max_volume factor."""
+    key = "points" if "points" in kw else "vertices"
+    V = np.asarray(kw[key], np.float64)
+    R = random_rotation(rng) if rotate else np.eye(3)
+    s = float(np.exp(rng.uniform(np.log(0.25), np.log(4.0))))
+    diam = float(np.linalg.norm(V.max(axis=0) - V.min(axis=0)))
+    t = rng.uniform(-2.0, 2.0, 3) * s * diam
+    factor = float(np.exp(rng.uniform(np.log(0.8), np.log(1.25))))
+
+    def move(X):
+        return np.asarray(X, np.float64).reshape(-1, 3) @ R.T * s + t
+
+    perm = rng.permutation(len(V))
+    inv = np.empty(len(V), np.int64)
+    inv[perm] = np.arange(len(V))
+    out = {key: move(V)[perm]}
+    info = dict(R=R, s=s, t=t, perm=perm, factor=factor, facet_order=None)
+    if "facets" in kw:
+        F = kw["facets"]
+        F = F.tolist() if isinstance(F, np.ndarray) else list(F)
+
+        def ring(r):
+            r = [int(inv[v]) for v in r]
+            c = int(rng.integers(len(r)))
+            return r[c:] + r[:c]
+
+        def facet(f):
+            if isinstance(f, dict):
+                g = dict(f, polygons=[ring(r) for r in f["polygons"]])
+                if f.get("holes") is not None and len(f["holes"]):
+                    g["holes"] = move(f["holes"]).tolist()
+                return g
+            f = list(f)
+            return ring(f) if _is_ring(f) else [ring(r) for r in f]
+        order = rng.permutation(len(F))
+        out["facets"] = [facet(F[j]) for j in order]
+        info["facet_order"] = order
+        if kw.get("facet_markers") is not None:
+            out["facet_markers"] = [kw["facet_markers"][j] for j in order]
+    if kw.get("holes") is not None:
+        out["holes"] = move(kw["holes"]).tolist()
+    if kw.get("regions") is not None:
+        regs = []
+        for r in kw["regions"]:
+            r = [float(x) for x in r]
+            r[:3] = move(r[:3])[0].tolist()
+            if len(r) > 4 and r[4] > 0:
+                r[4] *= s ** 3 * factor
+            regs.append(r)
+        out["regions"] = regs
+    return out, (None if vol is None else vol * s ** 3), info
+
+
+def run_copy(name, kw, vol, factor, min_dihedral=15.0, merge=None, divisor=VOLUME_DIVISOR):
+    """One tetrahedralize call and its check; a dict of plain numbers and strings."""
+    t0 = time.perf_counter()
+    if vol is None:
+        m = lepp.tetrahedralize(kw["points"], min_dihedral=min_dihedral)
+    else:
+        m = lepp.tetrahedralize(**kw, min_dihedral=min_dihedral,
+                                max_volume=vol / divisor * factor, merge_coplanar=merge)
+    dt = time.perf_counter() - t0
+    try:
+        if vol is None:
+            check_tetmesh(m.points, m.tets, m.neighbors, input_points=kw["points"],
+                          delaunay=False, convex=False)
+        else:
+            groups = (m.report.get("merged_facets") or {}).get("groups")
+            check_plc_tetmesh(m.points, m.tets, m.neighbors, kw["vertices"], kw["facets"],
+                              volume=vol, holes=kw.get("holes"), delaunay=False,
+                              coplanar=groups)
+        chk = "pass"
+    except Exception as e:           # a failed check is a result, not a crash
+        chk = "FAIL " + str(e)[:200]
+    if len(m.tets):
+        sm = tet_summary(m.points, m.tets)
+        md, q = float(sm["min_dihedral"]), float(sm["q_min"])
+    else:
+        md = q = float("nan")
+    imp = m.report.get("improvement") or {}
+    gu = imp.get("given_up_why") or {}
+    return dict(name=name, complete=bool(m.complete), min_dihedral=md, q_min=q,
+                vertices=int(len(m.points)), tets=int(len(m.tets)), seconds=dt, check=chk,
+                failed_insertions=int(imp.get("failed_insertions", 0)),
+                redirections_exhausted=int(imp.get("redirections_exhausted", 0)),
+                given_up_why={k: int(gu.get(k, 0)) for k in GIVE_UP},
+                still_bad=int(imp.get("still_bad", 0)),
+                budget_hit=bool(imp.get("budget_hit", False)),
+                reason=str(m.report.get("reason", "") or ""))
+
+
+def run_input(name, n=5, seed=0, min_dihedral=15.0, merge=None, rotate=True, copies=None,
+              progress=None, divisor=VOLUME_DIVISOR):
+    """The records of copies 0 .. n-1 (or `copies`) of one input."""
+    recs = []
+    for k in (range(n) if copies is None else copies):
+        kw0, vol0 = base_input(name)
+        kw, vol, info = perturb(kw0, vol0, copy_rng(seed, name, k), rotate=rotate)
+        r = run_copy(name, kw, vol, info["factor"], min_dihedral, merge, divisor)
+        r.update(copy=int(k), scale=info["s"], factor=info["factor"],
+                 shift=[float(x) for x in info["t"]],
+                 rotation=[[float(x) for x in row] for row in info["R"]])
+        recs.append(r)
+        if progress:
+            progress(r)
+    return recs
+
+
+def summarize(recs):
+    """Per-input (or overall) statistics of a list of records."""
+    md = np.array([r["min_dihedral"] for r in recs], float)
+    med = lambda key: float(np.median([r[key] for r in recs]))   # noqa: E731
+    return dict(runs=len(recs), complete=sum(r["complete"] for r in recs),
+                min_dihedral_median=float(np.median(md)), min_dihedral_min=float(md.min()),
+                min_dihedral_max=float(md.max()), vertices_median=med("vertices"),
+                seconds_median=med("seconds"), seconds_total=float(sum(r["seconds"] for r in recs)),
+                failed_insertions_median=med("failed_insertions"),
+                redirections_exhausted_median=med("redirections_exhausted"),
+                given_up_why_median={k: float(np.median([r["given_up_why"][k] for r in recs]))
+                                     for k in GIVE_UP},
+                budget_hit=sum(r["budget_hit"] for r in recs),
+                check_failures=sum(not r["check"].startswith("pass") for r in recs))
+
+
+HEADER = ("| input | complete | min dihedral med / min / max | verts med | s med | "
+          "failed ins. med | redir. exh. med | given up med (tries/failed/stalled/budget/"
+          "resolution) | budget hit | check fail |\n|---|---|---|---|---|---|---|---|---|---|")
+
+
+def row(name, s):
+    g = "/".join(f"{s['given_up_why_median'][k]:g}" for k in GIVE_UP)
+    verts = f"{s['vertices_median']:,.0f}" if name != "all" else "-"
+    return (f"| {name} | {s['complete']}/{s['runs']} | {s['min_dihedral_median']:.2f} / "
+            f"{s['min_dihedral_min']:.2f} / {s['min_dihedral_max']:.2f} | {verts} | "
+            f"{s['seconds_median']:.1f} | {s['failed_insertions_median']:g} | "
+            f"{s['redirections_exhausted_median']:g} | {g} | {s['budget_hit']} | "
+            f"{s['check_failures']} |")
+
+
+def _git_head():
+    try:
+        return subprocess.run(["git", "-C", HERE, "rev-parse", "--short", "HEAD"],
+                              capture_output=True, text=True).stdout.strip()
+    except OSError:
+        return ""
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--inputs", default=None, help="comma-separated; default: all")
+    ap.add_argument("--n", type=int, default=5)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--quick", action="store_true", help="the small inputs only")
+    ap.add_argument("--min-dihedral", type=float, default=15.0)
+    ap.add_argument("--no-merge", action="store_true", help="merge_coplanar=False")
+    ap.add_argument("--no-rotate", action="store_true")
+    ap.add_argument("--volume-divisor", type=float, default=VOLUME_DIVISOR,
+                    help="max_volume = volume / this (x s^3 x factor)")
+    ap.add_argument("--copy", type=int, default=None, help="run only this copy")
+    ap.add_argument("--json", default=None)
+    ap.add_argument("--verbose", action="store_true", help="one line per copy")
+    a = ap.parse_args(argv)
+    names = a.inputs.split(",") if a.inputs else (QUICK if a.quick else NAMES)
+    for nm in names:
+        if nm not in NAMES:
+            ap.error(f"unknown input {nm!r}; known: {', '.join(NAMES)}")
+    merge = False if a.no_merge else None
+    copies = None if a.copy is None else [a.copy]
+
+    def show(r):
+        if a.verbose:
+            print(f"  {r['name']} copy {r['copy']}: min_dih {r['min_dihedral']:.2f} complete "
+                  f"{r['complete']} verts {r['vertices']} {r['seconds']:.1f}s failed "
+                  f"{r['failed_insertions']} redir {r['redirections_exhausted']} given_up "
+                  f"{r['given_up_why']} still_bad {r['still_bad']} check {r['check'][:60]} "
+                  f"{r['reason'][:60]}", flush=True)
+    print(f"# bench_tet_ensemble: n={a.n} seed={a.seed} min_dihedral={a.min_dihedral} "
+          f"merge={'no' if a.no_merge else 'default'} rotate={not a.no_rotate} "
+          f"max_volume=volume/{a.volume_divisor:g} "
+          f"git {_git_head()}", flush=True)
+    print(HEADER, flush=True)
+    allrecs, per = [], {}
+    for nm in names:
+        recs = run_input(nm, a.n, a.seed, a.min_dihedral, merge, not a.no_rotate, copies,
+                         progress=show, divisor=a.volume_divisor)
+        per[nm] = dict(summary=summarize(recs), runs=recs)
+        allrecs += recs
+        print(row(nm, per[nm]["summary"]), flush=True)
+    tot = summarize(allrecs)
+    print(row("all", tot), flush=True)
+    if a.json:
+        with open(a.json, "w") as fh:
+            json.dump(dict(args=vars(a), git=_git_head(), inputs=per, all=tot), fh, indent=1)
+    return per, tot
+
+
+if __name__ == "__main__":
+    main()
