@@ -2,7 +2,7 @@
 
     python benchmarks/bench_tet_ensemble.py [--inputs a,b] [--n 5] [--seed 0] [--quick]
         [--min-dihedral 15] [--no-merge] [--no-rotate] [--volume-divisor 3000]
-        [--copy K] [--verbose] [--json OUT]
+        [--copy K] [--base] [--verbose] [--json OUT]
 
 A single run of one input is not robust: a change of about 1e-15 in one subface
 circumcentre can move a row of bench_tet_targets.py from 18 degrees to 0.14.  Here each
@@ -14,7 +14,8 @@ vertices, and max_volume = volume / 3000 (as bench_tet_targets) times s^3 and a 
 log-uniform in [0.8, 1.25] (region volume bounds scaled the same).  Copy k of an input
 draws from numpy's generator seeded with (seed, crc32(name), k), so it does not depend
 on which other inputs run; --copy K runs that copy alone (to rerun a bad one).
---no-rotate keeps the axes (scale, shift, orders and factor only).  spheroid62 is the
+--no-rotate keeps the axes (scale, shift, orders and factor only); --base also runs
+each input as given (a row of its own, outside the statistics; --n 0 --base: only that).  spheroid62 is the
 paper's 62 points (the domain is their hull, no volume bound: the factor is unused).
 
 Every PLC result goes through the independent checker (check_plc_tetmesh,
@@ -239,6 +240,8 @@ def main(argv=None):
     ap.add_argument("--volume-divisor", type=float, default=VOLUME_DIVISOR,
                     help="max_volume = volume / this (x s^3 x factor)")
     ap.add_argument("--copy", type=int, default=None, help="run only this copy")
+    ap.add_argument("--base", action="store_true",
+                    help="also run each input as given (its own row, not in the statistics)")
     ap.add_argument("--json", default=None)
     ap.add_argument("--verbose", action="store_true", help="one line per copy")
     a = ap.parse_args(argv)
@@ -263,13 +266,23 @@ def main(argv=None):
     print(HEADER, flush=True)
     allrecs, per = [], {}
     for nm in names:
+        if a.base:
+            kw0, vol0 = base_input(nm)
+            b = run_copy(nm, kw0, vol0, 1.0, a.min_dihedral, merge, a.volume_divisor)
+            b["copy"] = "as given"
+            show(b)
+            print(row(nm + " (as given)", summarize([b])), flush=True)
+        if a.n <= 0:
+            per[nm] = dict(base=b)
+            continue
         recs = run_input(nm, a.n, a.seed, a.min_dihedral, merge, not a.no_rotate, copies,
                          progress=show, divisor=a.volume_divisor)
-        per[nm] = dict(summary=summarize(recs), runs=recs)
+        per[nm] = dict(summary=summarize(recs), runs=recs, base=b if a.base else None)
         allrecs += recs
         print(row(nm, per[nm]["summary"]), flush=True)
-    tot = summarize(allrecs)
-    print(row("all", tot), flush=True)
+    tot = summarize(allrecs) if allrecs else None
+    if tot:
+        print(row("all", tot), flush=True)
     if a.json:
         with open(a.json, "w") as fh:
             json.dump(dict(args=vars(a), git=_git_head(), inputs=per, all=tot), fh, indent=1)
