@@ -20,7 +20,8 @@ paper's 62 points (the domain is their hull, no volume bound: the factor is unus
 
 Every PLC result goes through the independent checker (check_plc_tetmesh,
 delaunay=False, against the merged coplanar groups and the scaled exact volume);
-spheroid62 through check_tetmesh (delaunay=False, convex=False: points added on a hull
+A run that raises InputError (boundary recovery out of Steiner
+points) is recorded as raised, without a mesh.  spheroid62 through check_tetmesh (delaunay=False, convex=False: points added on a hull
 triangle are off its plane by rounding, and the exact convexity test fails already on
 the unperturbed input).  Per input one line: copies complete
 / N, smallest dihedral median / min / max, vertices and seconds medians, medians of
@@ -137,11 +138,19 @@ def perturb(kw, vol, rng, rotate=True):
 def run_copy(name, kw, vol, factor, min_dihedral=15.0, merge=None, divisor=VOLUME_DIVISOR):
     """One tetrahedralize call and its check; a dict of plain numbers and strings."""
     t0 = time.perf_counter()
-    if vol is None:
-        m = lepp.tetrahedralize(kw["points"], min_dihedral=min_dihedral)
-    else:
-        m = lepp.tetrahedralize(**kw, min_dihedral=min_dihedral,
-                                max_volume=vol / divisor * factor, merge_coplanar=merge)
+    try:
+        if vol is None:
+            m = lepp.tetrahedralize(kw["points"], min_dihedral=min_dihedral)
+        else:
+            m = lepp.tetrahedralize(**kw, min_dihedral=min_dihedral,
+                                    max_volume=vol / divisor * factor, merge_coplanar=merge)
+    except lepp.InputError as e:
+        # e.g. boundary recovery out of Steiner points: no mesh (counted as "raised")
+        return dict(name=name, complete=False, min_dihedral=float("nan"), q_min=float("nan"),
+                    vertices=0, tets=0, seconds=time.perf_counter() - t0, check="-",
+                    failed_insertions=0, redirections_exhausted=0,
+                    given_up_why={k: 0 for k in GIVE_UP}, still_bad=0, budget_hit=False,
+                    reason="raised InputError: " + str(e)[:300], raised=True)
     dt = time.perf_counter() - t0
     try:
         if vol is None:
@@ -169,7 +178,7 @@ def run_copy(name, kw, vol, factor, min_dihedral=15.0, merge=None, divisor=VOLUM
                 given_up_why={k: int(gu.get(k, 0)) for k in GIVE_UP},
                 still_bad=int(imp.get("still_bad", 0)),
                 budget_hit=bool(imp.get("budget_hit", False)),
-                reason=str(m.report.get("reason", "") or ""))
+                reason=str(m.report.get("reason", "") or ""), raised=False)
 
 
 def run_input(name, n=5, seed=0, min_dihedral=15.0, merge=None, rotate=True, copies=None,
@@ -190,24 +199,28 @@ def run_input(name, n=5, seed=0, min_dihedral=15.0, merge=None, rotate=True, cop
 
 
 def summarize(recs):
-    """Per-input (or overall) statistics of a list of records."""
-    md = np.array([r["min_dihedral"] for r in recs], float)
-    med = lambda key: float(np.median([r[key] for r in recs]))   # noqa: E731
+    """Per-input (or overall) statistics of a list of records; the runs that raised
+    (no mesh) count in runs and raised only."""
+    ok = [r for r in recs if not r.get("raised")] or [dict(recs[0], min_dihedral=np.nan)]
+    md = np.array([r["min_dihedral"] for r in ok], float)
+    med = lambda key: float(np.median([r[key] for r in ok]))   # noqa: E731
     return dict(runs=len(recs), complete=sum(r["complete"] for r in recs),
                 min_dihedral_median=float(np.median(md)), min_dihedral_min=float(md.min()),
                 min_dihedral_max=float(md.max()), vertices_median=med("vertices"),
-                seconds_median=med("seconds"), seconds_total=float(sum(r["seconds"] for r in recs)),
+                seconds_median=float(np.median([r["seconds"] for r in recs])),
+                seconds_total=float(sum(r["seconds"] for r in recs)),
                 failed_insertions_median=med("failed_insertions"),
                 redirections_exhausted_median=med("redirections_exhausted"),
-                given_up_why_median={k: float(np.median([r["given_up_why"][k] for r in recs]))
+                given_up_why_median={k: float(np.median([r["given_up_why"][k] for r in ok]))
                                      for k in GIVE_UP},
                 budget_hit=sum(r["budget_hit"] for r in recs),
-                check_failures=sum(not r["check"].startswith("pass") for r in recs))
+                check_failures=sum(r["check"] != "pass" for r in recs if not r.get("raised")),
+                raised=sum(bool(r.get("raised")) for r in recs))
 
 
 HEADER = ("| input | complete | min dihedral med / min / max | verts med | s med | "
           "failed ins. med | redir. exh. med | given up med (tries/failed/stalled/budget/"
-          "resolution) | budget hit | check fail |\n|---|---|---|---|---|---|---|---|---|---|")
+          "resolution) | budget hit | check fail (raised) |\n|---|---|---|---|---|---|---|---|---|---|")
 
 
 def row(name, s):
@@ -217,7 +230,7 @@ def row(name, s):
             f"{s['min_dihedral_min']:.2f} / {s['min_dihedral_max']:.2f} | {verts} | "
             f"{s['seconds_median']:.1f} | {s['failed_insertions_median']:g} | "
             f"{s['redirections_exhausted_median']:g} | {g} | {s['budget_hit']} | "
-            f"{s['check_failures']} |")
+            f"{s['check_failures']}" + (f" ({s['raised']} raised)" if s["raised"] else "") + " |")
 
 
 def _git_head():
@@ -239,7 +252,7 @@ def main(argv=None):
     ap.add_argument("--no-rotate", action="store_true")
     ap.add_argument("--volume-divisor", type=float, default=VOLUME_DIVISOR,
                     help="max_volume = volume / this (x s^3 x factor)")
-    ap.add_argument("--copy", type=int, default=None, help="run only this copy")
+    ap.add_argument("--copy", default=None, help="run only these copies (K or K,L,..)")
     ap.add_argument("--base", action="store_true",
                     help="also run each input as given (its own row, not in the statistics)")
     ap.add_argument("--json", default=None)
@@ -250,7 +263,7 @@ def main(argv=None):
         if nm not in NAMES:
             ap.error(f"unknown input {nm!r}; known: {', '.join(NAMES)}")
     merge = False if a.no_merge else None
-    copies = None if a.copy is None else [a.copy]
+    copies = None if a.copy is None else [int(k) for k in a.copy.split(",")]
 
     def show(r):
         if a.verbose:
@@ -280,13 +293,19 @@ def main(argv=None):
         per[nm] = dict(summary=summarize(recs), runs=recs, base=b if a.base else None)
         allrecs += recs
         print(row(nm, per[nm]["summary"]), flush=True)
+        if a.json:           # after every input: a crash keeps what was measured
+            _dump(a, per, None)
     tot = summarize(allrecs) if allrecs else None
     if tot:
         print(row("all", tot), flush=True)
     if a.json:
-        with open(a.json, "w") as fh:
-            json.dump(dict(args=vars(a), git=_git_head(), inputs=per, all=tot), fh, indent=1)
+        _dump(a, per, tot)
     return per, tot
+
+
+def _dump(a, per, tot):
+    with open(a.json, "w") as fh:
+        json.dump(dict(args=vars(a), git=_git_head(), inputs=per, all=tot), fh, indent=1)
 
 
 if __name__ == "__main__":

@@ -98,3 +98,11 @@ def test_ensemble_core_on_a_small_input():
     line = E.row("hex_prism", s)
     assert line.count("|") == E.HEADER.split("\n")[0].count("|")
     assert line.startswith("| hex_prism | %d/2 |" % s["complete"])
+    # a run that raised (no mesh) counts in runs and raised only
+    fake = dict(recs[0], raised=True, complete=False, min_dihedral=float("nan"), check="-",
+                vertices=0)
+    s2 = E.summarize(recs + [fake])
+    assert (s2["runs"], s2["raised"], s2["complete"]) == (3, 1, s["complete"])
+    assert s2["min_dihedral_min"] == s["min_dihedral_min"] and s2["check_failures"] == 0
+    assert s2["vertices_median"] == s["vertices_median"]
+    assert E.row("hex_prism", s2).endswith("| 0 (1 raised) |")
