@@ -14,20 +14,22 @@ vertices, and max_volume = volume / 3000 (as bench_tet_targets) times s^3 and a 
 log-uniform in [0.8, 1.25] (region volume bounds scaled the same).  Copy k of an input
 draws from numpy's generator seeded with (seed, crc32(name), k), so it does not depend
 on which other inputs run; --copy K runs that copy alone (to rerun a bad one).
---no-rotate keeps the axes (scale, shift, orders and factor only); --base also runs
-each input as given (a row of its own, outside the statistics; --n 0 --base: only that).  spheroid62 is the
-paper's 62 points (the domain is their hull, no volume bound: the factor is unused).
+--no-rotate keeps the axes (scale, shift, orders and factor only: a facet in a coordinate
+plane stays exactly planar, a rotated one is planar only within rounding).  --base also
+runs each input as given (a row of its own, outside the statistics; with --n 0 only that).
+spheroid62 is the paper's 62 points (the domain is their hull, no volume bound: the
+factor is unused).
 
 Every PLC result goes through the independent checker (check_plc_tetmesh,
 delaunay=False, against the merged coplanar groups and the scaled exact volume);
-A run that raises InputError (boundary recovery out of Steiner
-points) is recorded as raised, without a mesh.  spheroid62 through check_tetmesh (delaunay=False, convex=False: points added on a hull
+spheroid62 through check_tetmesh (delaunay=False, convex=False: points added on a hull
 triangle are off its plane by rounding, and the exact convexity test fails already on
-the unperturbed input).  Per input one line: copies complete
-/ N, smallest dihedral median / min / max, vertices and seconds medians, medians of
-report["improvement"]'s failed_insertions, redirections_exhausted and given_up_why
-(by reason), copies with the vertex budget hit, checker failures; then an "all" line.
-Run in one process; a warm numba cache is assumed (else the first copy compiles).
+the input as given).  A run that raises InputError (boundary recovery out of Steiner
+points) is recorded as raised, without a mesh.  Per input one line: copies complete / N,
+smallest dihedral median / min / max, vertices and seconds medians, medians of
+report["improvement"]'s failed_insertions, redirections_exhausted and given_up_why (by
+reason), copies with the vertex budget hit, checker failures (runs raised); then an
+"all" line.  Run in one process; a warm numba cache is assumed (else the first copy compiles).
 """
 import argparse
 import json
@@ -220,7 +222,7 @@ def summarize(recs):
 
 HEADER = ("| input | complete | min dihedral med / min / max | verts med | s med | "
           "failed ins. med | redir. exh. med | given up med (tries/failed/stalled/budget/"
-          "resolution) | budget hit | check fail (raised) |\n|---|---|---|---|---|---|---|---|---|---|")
+          "resolution) | budget hit | check fail (raised) |\n" + "|---" * 10 + "|")
 
 
 def row(name, s):
