@@ -299,7 +299,8 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     "budget"; a target split later by the volume fallback stays counted here),
     protected {"corners": protected corners, "skipped": bad tetrahedra not taken as
     targets there, each time one was queued}, budget_hit, unforced / failed
-    insertions, still_bad, the quality after
+    insertions, refused (the refused first attempts of insertions, {kind: {reason:
+    count}}: _refusals), still_bad, the quality after
     the improvement and, with optimize, before and after sliver removal.  With trace:
     arrays vertices, tetrahedra, q_min, min_dihedral, max_dihedral, q_classes and
     dihedral_classes (counts per class, edges Q_EDGES and D_EDGES), phase.
@@ -589,6 +590,30 @@ class Progress3:
             self.stream.flush()
 
 
+REFUSAL_KINDS = ("interior", "facet_midpoint", "facet_circumcentre", "segment")
+REFUSAL_REASONS = ("failed", "required_reached", "unused", "required_c2_not_star",
+                   "c2_removal_reached_required", "disconnected", "vertex_swallowed",
+                   "pinched_edge", "no_fixed_point", "flat_new_tet", "duplicate", "other")
+
+
+def _refusals(st):
+    """The refused first attempts of boundary and interior insertions (improve.py
+    _count_refusal) as {kind: {reason: count}}, nonzero counts only.  Reasons 1..8 are
+    exact_cavity's DEGENERATE causes (B.ENC[7]): 1 a tetrahedron or C2 subface that
+    had to go was required, 2 (unused), 3 a required C2 subface not star-shaped from
+    p, 4 a removal for star-shape reached a required one, 5 the cavity came apart
+    around a required tetrahedron, 6 a vertex swallowed and not removable, 7 a pinched
+    edge, 8 no fixed point."""
+    out = {}
+    b = K.REFUSAL_BASE
+    for j, kind in enumerate(REFUSAL_KINDS):
+        row = {REFUSAL_REASONS[r]: int(st[b + 12 * j + r]) for r in range(12)
+               if st[b + 12 * j + r]}
+        if row:
+            out[kind] = row
+    return out
+
+
 class _Improver:
     """The queue of bad tetrahedra and the Backward-LE-Delaunay loop."""
 
@@ -616,7 +641,7 @@ class _Improver:
         self.floor2 = 0.0                    # the resolution floor, squared (improve_tets)
         self.forbidden = set()               # given up: surface="keep" forbids the split
         self.keep_surface = False
-        self.stats = np.zeros(9, np.int64)   # kernel counters, see report below
+        self.stats = np.zeros(K.REFUSAL_BASE + 48, np.int64)   # kernel counters, see report below
         self.vbounds = None                  # volume bound per IN label (regions)
         self.exempt_geom = None              # small input angles (set_input_angles)
         self.n_input_exempt = 0
@@ -680,7 +705,8 @@ class _Improver:
                       encroachments=int(st[4]), targets=self.targets,
                       budget_hit=self.budget_hit, unforced_insertions=int(st[3]),
                       failed_insertions=int(st[5]), redirections_exhausted=int(st[6]),
-                      volume_fallbacks=int(st[7]), resolution_floor=int(st[8]))
+                      volume_fallbacks=int(st[7]), resolution_floor=int(st[8]),
+                      refused=_refusals(st))
 
     # ------------------------------------------------------------------ criteria
     def _bad(self, slots, targets=True):

@@ -1699,7 +1699,9 @@ def _place(S, W, CT, B, v, x, y, z, t, kind, ea, eb, fac, midpoint_faces, STATS,
         P[v, 0] = x
         P[v, 1] = y
         P[v, 2] = z
+        B.ENC[7] = 0
         code = insert_vertex(S, W, CT, B, v, t, kind, ea, eb, fac, fface, 1, 1)
+        _count_refusal(STATS, B, code, kind, fface)
         if code == DEGENERATE and kind == INTERIOR:
             # a boundary point's cavity must hold its edge ring or subface, else the
             # subsegment or subfaces it is put on are split on one side only and the
@@ -1782,6 +1784,32 @@ def _place(S, W, CT, B, v, x, y, z, t, kind, ea, eb, fac, midpoint_faces, STATS,
             fface = -1
     STATS[6] += 1
     return FAILED
+
+
+REFUSAL_BASE = 9     # STATS[REFUSAL_BASE + 12 j + r]: refusals, see _count_refusal
+
+
+@njit(refcount=False)
+def _count_refusal(STATS, B, code, kind, fface):
+    """Count a refused first attempt of _place (not ENCROACHED, not FULL / NEED_WORK)
+    in STATS[REFUSAL_BASE + 12 j + r], if STATS is that long: j = 0 interior, 1 facet
+    edge midpoint, 2 subface circumcentre, 3 segment point; r = 0 FAILED, 1..8
+    DEGENERATE with exact_cavity's reason B.ENC[7], 9 DEGENERATE after it (a new
+    tetrahedron not positive), 10 DUPLICATE, 11 other."""
+    if code == OK or code == ENCROACHED or code == FULL or code == NEED_WORK:
+        return
+    if STATS.shape[0] < REFUSAL_BASE + 48:
+        return
+    if code == FAILED:
+        r = 0
+    elif code == DEGENERATE:
+        r = B.ENC[7] if B.ENC[7] > 0 else 9
+    elif code == DUPLICATE:
+        r = 10
+    else:
+        r = 11
+    j = 0 if kind == INTERIOR else 3 if kind == SEGMENT else 2 if fface >= 0 else 1
+    STATS[REFUSAL_BASE + 12 * j + r] += 1
 
 
 @njit(refcount=False)
