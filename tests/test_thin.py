@@ -128,6 +128,61 @@ def test_each_removal_examples(name, point):
     _remove_one_by_one(st, n_v0, B, 28, convex=False)
 
 
+def _polygons(st, S, v):
+    """The hole polygons (offset, vertex count, area bound) of Steiner vertex v as
+    thin.try_remove loads them before its ear searches: the whole link (inside the
+    domain), the link closed by the merged boundary edge, or the two sides of an interior
+    segment; [] where try_remove gives up before any search."""
+    k, closed = thin._collect(st.mesh, v, S.W, S.E)
+    if k < 0:
+        return []
+    spoke = [(st.C[S.E[i]] != 0 or st.TW[S.E[i]] < 0) and (closed or i > 0) for i in range(k)]
+    con = [i for i in range(k) if spoke[i]]
+    amax = lambda s, n: float(min(st.AMAX[S.QS[s:s + n]]))      # noqa: E731
+    if closed and not con and k >= 3:
+        return [(0, thin._load(st.mesh, S, 0, k, k, -1, 0, 0), amax(0, k))]
+    if not closed and not con and k >= 2:
+        c = int(st.C[S.E[0]])
+        return [(0, thin._load(st.mesh, S, 0, k, k, max(c, 0), 0, 0), amax(0, k))]
+    if closed and len(con) == 2 and st.C[S.E[con[0]]] > 0:
+        i1, i2 = con
+        c = int(st.C[S.E[i1]])
+        if i2 - i1 < 2 or k - (i2 - i1) < 2:
+            return []
+        L = thin.MAX_DEG + 2
+        m1 = thin._load(st.mesh, S, i1, i2, k, c, 0, 0)
+        m2 = thin._load(st.mesh, S, i2, i1 + k, k, c, L, m1 - 1)
+        return [(0, m1, amax(0, m1 - 1)), (L, m2, amax(m1 - 1, m2 - 1))]
+    return []
+
+
+@pytest.mark.parametrize("name,e,point", [("square40", 30, "midpoint"),
+                                          ("A", 30, "midpoint"), ("comb", 25, "midpoint"),
+                                          ("plate", 30, "centroid"),
+                                          ("interior_edge", 28, "offcenter"),
+                                          ("l_shape", 30, "midpoint")])
+def test_cannot_clear_only_where_the_ears_fail(name, e, point):
+    """thin._cannot_clear, the quick test before the ear search, says True only for a
+    polygon whose ear search (thin._ears) fails, on every hole polygon of every Steiner
+    vertex of refined meshes (with and without an area bound); and it does take most of
+    the failures (else it would save nothing)."""
+    d = examples.get(name)
+    fails = caught = 0
+    for max_area in (None, 0.002):
+        st, n_v0, B = _refined_state(d, e, point=point, max_area=max_area)
+        S = thin.scratch(st.n_v)
+        for v in range(n_v0, st.n_v):
+            for o, m, amax in _polygons(st, S, v):
+                if m <= 3:
+                    continue
+                cut = thin._cannot_clear(st.P, S, o, m, st.APEX, B, amax)
+                ok = thin._ears(st.P, S, o, m, 0, st.APEX, B, amax)
+                assert not (cut and ok), (name, v)
+                fails += not ok
+                caught += bool(cut)
+    assert fails > 0 and caught >= 0.5 * fails, (name, fails, caught)
+
+
 def test_area_bound_kept():
     d = examples.get("square40")
     assert input_scale(np.asarray(d["vertices"], float)) == 0   # engine units = input's

@@ -33,7 +33,14 @@ and its diagonal is locally Delaunay; every triangle of the hole's constrained D
 triangulation passes the test, so for the hole of a vertex of a constrained Delaunay
 triangulation without four cocircular vertices an ear always exists (with them the
 vertex stays: see ``_outer_delaunay``).  A quick necessary test (``_hopeless``) rejects
-an ear that the criteria reject for sure before anything is written.  O(m^3) predicates, m <= MAX_DEG + 1.  Then the
+an ear that the criteria reject for sure before anything is written.  O(m^3) predicates, m <= MAX_DEG + 1.
+Before the ear search, a cheaper necessary test without exact predicates
+(``_cannot_clear``, O(m^2) float tests, the shortest polygon edge first): every
+triangulation has a triangle on each polygon edge, so if some edge has no apex among the
+polygon's vertices that could pass ``_hopeless`` (with a margin for rounding), the ear
+search would fail and is skipped.  Most tries fail there (on rings and footprints at 30
+degrees: all the interior vertices that stay), so the ear search runs mostly for
+vertices that go; the result is the same, tests/test_thin.py checks it.  Then the
 edges of the hole's polygon are tested against the vertices across them (a free edge
 must stay locally Delaunay); if one fails, or no ear is found, v stays.  When every free
 edge of the new triangles is locally Delaunay and every other edge is untouched, the mesh
@@ -225,6 +232,79 @@ def _hopeless(P, APEX, a, b, c, B, amax):
     return s2 < B.s2b or lmax / area2 > B.aspb
 
 
+_SURE = 1e-12      # relative margin of _fails_surely (rounding is below 1e-15)
+_ROUND = 1e-14     # bound on the rounding of twice an area, relative to l0 + l1 + l2
+
+
+@njit(refcount=False, inline="always")
+def _fails_surely(P, APEX, a, b, c, l0, B, amax):
+    """The triangle (a, b, c), with its corners in this cyclic order and l0 = |b - a|^2,
+    cannot be a triangle that ``_clip`` accepts, whichever corner it starts from:
+    clockwise or flat (exact orient2d <= 0), or ``_hopeless`` in every rotation.  Twice
+    the area is taken with a bound on its rounding (any rotation's float value, and the
+    exact one, lie within _ROUND (l0 + l1 + l2) of this one: each term of the
+    determinant is at most the product of two edge lengths, at most l_i + l_j of their
+    squares), and the comparisons with a relative margin _SURE (products instead of
+    _hopeless's quotients: their rounding is far below it), so it never rejects a
+    triangle that _clip would accept; it only saves _clip's ear search on a polygon
+    that cannot be cleared."""
+    l1 = (P[c, 0] - P[b, 0]) ** 2 + (P[c, 1] - P[b, 1]) ** 2
+    l2 = (P[a, 0] - P[c, 0]) ** 2 + (P[a, 1] - P[c, 1]) ** 2
+    area2 = (P[b, 0] - P[a, 0]) * (P[c, 1] - P[a, 1]) - (P[b, 1] - P[a, 1]) * (P[c, 0] - P[a, 0])
+    err = _ROUND * (l0 + l1 + l2)
+    hi = area2 + err
+    if not hi > 0.0:
+        return True              # the exact orientation is <= 0 (or NaN input)
+    if 0.5 * (area2 - err) > amax * (1.0 + _SURE):
+        return True
+    if APEX[a] == 2 or APEX[b] == 2 or APEX[c] == 2:
+        return False
+    # s2 = hi^2 / (the product of the two longest edges) < s2b, lmax / hi > aspb
+    prod = max(l0 * l1, max(l1 * l2, l0 * l2))
+    lmax = max(l0, max(l1, l2))
+    return (hi * hi * (1.0 + _SURE) < B.s2b * prod or
+            lmax > B.aspb * (1.0 + _SURE) * hi)
+
+
+@njit(refcount=False)
+def _cannot_clear(P, S, o, m, APEX, B, amax):
+    """True when the polygon S.Q[o .. o + m - 1] has an edge that no triangle of any
+    triangulation of it could take (``_fails_surely`` with every other polygon vertex
+    as its apex): every triangulation, the ears of _clip among them, has a triangle on
+    each polygon edge, so _clip would return False.  A necessary test, no exact
+    predicate: the shortest edge first (measured at 30 degrees on rings and footprints:
+    for 93% of the vertices that stay, their removal fails there, and for all of them
+    on some edge), then the others."""
+    Q = S.Q
+    first = 0
+    best = np.inf
+    for j in range(m):
+        a = Q[o + j]
+        b = Q[o + j + 1] if j + 1 < m else Q[o]
+        d = (P[b, 0] - P[a, 0]) ** 2 + (P[b, 1] - P[a, 1]) ** 2
+        if d < best:
+            best = d
+            first = j
+    for jj in range(m):
+        j = first + jj
+        if j >= m:
+            j -= m
+        a = Q[o + j]
+        b = Q[o + j + 1] if j + 1 < m else Q[o]
+        l0 = (P[b, 0] - P[a, 0]) ** 2 + (P[b, 1] - P[a, 1]) ** 2
+        some = False
+        for ii in range(2, m):
+            i = j + ii
+            if i >= m:
+                i -= m
+            if not _fails_surely(P, APEX, a, b, Q[o + i], l0, B, amax):
+                some = True
+                break
+        if not some:
+            return True
+    return False
+
+
 @njit(refcount=False, inline="always")
 def incircle_inline(ax, ay, bx, by, cx, cy, dx, dy):
     """predicates.incircle, the same value, with its first stage
@@ -241,7 +321,16 @@ def incircle_inline(ax, ay, bx, by, cx, cy, dx, dy):
 def _clip(P, S, o, m, r0, APEX, B, amax):
     """Delaunay ears of the polygon S.Q[o .. o + m - 1] into S.NT / S.NS from triangle r0
     on (m - 2 triangles; edge sources: polygon edge j, or -1 for a diagonal).  Returns
-    False when no ear is found, or when an ear is ``_hopeless`` (area bound amax)."""
+    False when no ear is found, or when an ear is ``_hopeless`` (area bound amax); at
+    once when ``_cannot_clear`` shows that it would (the same result, no ear search)."""
+    if m > 3 and _cannot_clear(P, S, o, m, APEX, B, amax):
+        return False
+    return _ears(P, S, o, m, r0, APEX, B, amax)
+
+
+@njit(refcount=False, inline="always")
+def _ears(P, S, o, m, r0, APEX, B, amax):
+    """_clip's ear search (without its quick necessary test)."""
     Q = S.Q
     IX = S.IX
     SR = S.SR
