@@ -175,7 +175,7 @@ def test_cannot_clear_only_where_the_ears_fail(name, e, point):
             for o, m, amax in _polygons(st, S, v):
                 if m <= 3:
                     continue
-                cut = thin._cannot_clear(st.P, S, o, m, st.APEX, B, amax)
+                cut = thin._cannot_clear(st.P, S.Q, o, m, st.APEX, B, amax)
                 ok = thin._ears(st.P, S, o, m, 0, st.APEX, B, amax)
                 assert not (cut and ok), (name, v)
                 fails += not ok

@@ -267,15 +267,15 @@ def _fails_surely(P, APEX, a, b, c, l0, B, amax):
 
 
 @njit(refcount=False)
-def _cannot_clear(P, S, o, m, APEX, B, amax):
-    """True when the polygon S.Q[o .. o + m - 1] has an edge that no triangle of any
+def _cannot_clear(P, Q, o, m, APEX, B, amax):
+    """True when the polygon Q[o .. o + m - 1] (int32 vertex ids) has an edge that no triangle of any
     triangulation of it could take (``_fails_surely`` with every other polygon vertex
     as its apex): every triangulation, the ears of _clip among them, has a triangle on
     each polygon edge, so _clip would return False.  A necessary test, no exact
     predicate: the shortest edge first (measured at 30 degrees on rings and footprints:
     for 93% of the vertices that stay, their removal fails there, and for all of them
-    on some edge), then the others."""
-    Q = S.Q
+    on some edge), then the others.  try_remove calls it on the link S.W before
+    loading the hole polygon (it is the polygon of an interior or boundary vertex)."""
     first = 0
     best = np.inf
     for j in range(m):
@@ -323,7 +323,7 @@ def _clip(P, S, o, m, r0, APEX, B, amax):
     on (m - 2 triangles; edge sources: polygon edge j, or -1 for a diagonal).  Returns
     False when no ear is found, or when an ear is ``_hopeless`` (area bound amax); at
     once when ``_cannot_clear`` shows that it would (the same result, no ear search)."""
-    if m > 3 and _cannot_clear(P, S, o, m, APEX, B, amax):
+    if m > 3 and _cannot_clear(P, S.Q, o, m, APEX, B, amax):
         return False
     return _ears(P, S, o, m, r0, APEX, B, amax)
 
@@ -399,6 +399,16 @@ def _ears(P, S, o, m, r0, APEX, B, amax):
     NS[3 * r + 1] = SR[1]
     NS[3 * r + 2] = SR[2]
     return True
+
+
+@njit(refcount=False, inline="always")
+def _star_amax(K, E, k):
+    """The smallest area bound of the star's triangles E[0 .. k - 1] // 3 (what _amax
+    gives over the slots that _load puts into S.QS for the whole star)."""
+    a = np.inf
+    for i in range(k):
+        a = min(a, K.AMAX[E[i] // 3])
+    return a
 
 
 @njit(refcount=False, inline="always")
@@ -587,8 +597,11 @@ def try_remove(M, K, B, S, v):
         # inside the domain: one polygon, the whole link
         if k < 3:
             return 0
+        amax = _star_amax(K, E, k)
+        if k > 3 and _cannot_clear(P, W, 0, k, K.APEX, B, amax):   # (the polygon: W)
+            return 0
         m = _load(M, S, 0, k, k, -1, 0, 0)
-        if not _clip(P, S, 0, m, 0, K.APEX, B, _amax(K, S, 0, k)) or \
+        if not _ears(P, S, 0, m, 0, K.APEX, B, amax) or \
                 not _outer_delaunay(M, S, 0, m, 0):
             return 0
         _save(M, K, S, k)
@@ -609,9 +622,12 @@ def try_remove(M, K, B, S, v):
         b = W[0]
         if c <= 0 and orient2d(P[a, 0], P[a, 1], P[v, 0], P[v, 1], P[b, 0], P[b, 1]) != 0.0:
             return 0
+        amax = _star_amax(K, E, k)
+        if k > 2 and _cannot_clear(P, W, 0, k + 1, K.APEX, B, amax):   # (W[0 .. k])
+            return 0
         m = _load(M, S, 0, k, k, max(c, 0), 0, 0)
         if not _left_of_closing(P, S, 0, m) or \
-                not _clip(P, S, 0, m, 0, K.APEX, B, _amax(K, S, 0, k)) or \
+                not _ears(P, S, 0, m, 0, K.APEX, B, amax) or \
                 not _outer_delaunay(M, S, 0, m, 0):
             return 0
         _save(M, K, S, k)
