@@ -244,8 +244,9 @@ def _fails_surely(P, APEX, a, b, c, l0, B, amax):
     the area is taken with a bound on its rounding (any rotation's float value, and the
     exact one, lie within _ROUND (l0 + l1 + l2) of this one: each term of the
     determinant is at most the product of two edge lengths, at most l_i + l_j of their
-    squares), and the comparisons with a relative margin _SURE (products instead of
-    _hopeless's quotients: their rounding is far below it), so it never rejects a
+    squares), shape failures only where every rotation's float area is positive, and
+    the comparisons with a relative margin _SURE (products instead of _hopeless's
+    quotients: their rounding is far below it), so it never rejects a
     triangle that _clip would accept; it only saves _clip's ear search on a polygon
     that cannot be cleared."""
     l1 = (P[c, 0] - P[b, 0]) ** 2 + (P[c, 1] - P[b, 1]) ** 2
@@ -255,9 +256,12 @@ def _fails_surely(P, APEX, a, b, c, l0, B, amax):
     hi = area2 + err
     if not hi > 0.0:
         return True              # the exact orientation is <= 0 (or NaN input)
-    if 0.5 * (area2 - err) > amax * (1.0 + _SURE):
+    lo = area2 - err
+    if 0.5 * lo > amax * (1.0 + _SURE):
         return True
-    if APEX[a] == 2 or APEX[b] == 2 or APEX[c] == 2:
+    if APEX[a] == 2 or APEX[b] == 2 or APEX[c] == 2 or not lo > 0.0:
+        # (lo <= 0: some rotation's float area may be <= 0, where _hopeless's aspect
+        # quotient is <= 0 and passes; so no shape test is sure then)
         return False
     # s2 = hi^2 / (the product of the two longest edges) < s2b, lmax / hi > aspb
     prod = max(l0 * l1, max(l1 * l2, l0 * l2))
