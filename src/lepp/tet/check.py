@@ -519,61 +519,128 @@ def _window(by, srt, lo, hi):
 
 
 _PAIR_CHUNK = 1 << 20
+_SLAB_CHUNK = 1 << 16     # (edge, slab) pairs per batch of _edge_vertices
 
 
-def _box_pairs(P, used, lo, hi):
-    """Candidate (row, vertex) pairs for boxes [lo[r], hi[r]] (rows of (m, 3) arrays):
-    every used vertex (indices `used`) whose point lies in the closed box of row r is
-    paired with r (with others that do not: all vertices of the grid cells the box
-    meets).  Yields (rows, vertices) chunks of at most _PAIR_CHUNK pairs (one row's
-    pairs are never split).  The cells of a point and of a box's corners are computed
-    with the same monotone float expression, so a point in the box is in a cell from
-    the low corner's to the high corner's on every axis, whatever the rounding."""
+def _segment_cells(pa, pb, k, sl, base, dims, h, w):
+    """Check (11)'s grid cells: for (segment, slab) pairs -- rows of pa, pb (m, 3), each
+    segment's dominant axis k (|pb_k - pa_k| largest), slab index sl along k -- the
+    cells of slab sl that hold every point within w of the segment whose cell along k
+    is sl.  Returns (row, cell key) pairs, each once.
+
+        j ^        slab sl along k, widened by w: the segment's parameters t0 .. t1
+          |   |        |        there give its j-range (and i-range) in the slab;
+          |   |      __/__      widened by w and by a bound on the rounding of t,
+          |   |   __/  |        cut to the segment's box widened by w.  As k is
+          |   |  /     |        dominant, the ranges are at most h + 2 w long:
+          +---+--------+---> k  about 4 to 9 cells per slab, L / h slabs
+    """
+    r = np.arange(len(sl))
+    I, J = (k + 1) % 3, (k + 2) % 3
+    ak, bk = pa[r, k], pb[r, k]
+    dk = bk - ak
+    z0 = base[k] + sl * h - w
+    z1 = base[k] + (sl + 1) * h + w
+    eps = np.finfo(np.float64).eps
+    with np.errstate(all="ignore"):
+        ta = (z0 - ak) / dk
+        tb = (z1 - ak) / dk
+    t0 = np.clip(np.minimum(ta, tb), 0.0, 1.0)
+    t1 = np.clip(np.maximum(ta, tb), 0.0, 1.0)
+    c_lo, c_hi = [], []
+    for x in (I, J):
+        ax, bx = pa[r, x], pb[r, x]
+        dx = bx - ax
+        xa, xb = ax + t0 * dx, ax + t1 * dx
+        err = 8 * eps * ((np.abs(dx) / np.abs(dk)) * (np.abs(z0) + np.abs(z1) + np.abs(ak) +
+                                                      np.abs(bk)) + np.abs(ax) + np.abs(bx))
+        lo = np.maximum(np.minimum(xa, xb) - w - err, np.minimum(ax, bx) - w)
+        hi = np.minimum(np.maximum(xa, xb) + w + err, np.maximum(ax, bx) + w)
+        c_lo.append(np.clip(np.floor((lo - base[x]) / h), 0, dims[x] - 1).astype(np.int64))
+        c_hi.append(np.clip(np.floor((hi - base[x]) / h), 0, dims[x] - 1).astype(np.int64))
+    ni = np.maximum(c_hi[0] - c_lo[0] + 1, 0)
+    nj = np.maximum(c_hi[1] - c_lo[1] + 1, 0)
+    nc = ni * nj
+    rep = np.repeat(r, nc)
+    q = np.arange(len(rep)) - np.repeat(np.cumsum(nc) - nc, nc)
+    C = np.empty((len(rep), 3), np.int64)
+    rr = np.arange(len(rep))
+    C[rr, I[rep]] = c_lo[0][rep] + q // nj[rep]
+    C[rr, J[rep]] = c_lo[1][rep] + q % nj[rep]
+    C[rr, k[rep]] = sl[rep]
+    return rep, (C[:, 0] * dims[1] + C[:, 1]) * dims[2] + C[:, 2]
+
+
+def _median_length(P, E, m=1 << 18):
+    """The median length of the mesh edges E (of at most m of them, evenly spaced)."""
+    if len(E) == 0:
+        return 0.0
+    F = E[::max(1, len(E) // m)]
+    return float(np.median(np.linalg.norm(P[F[:, 1]] - P[F[:, 0]], axis=1)))
+
+
+def _edge_vertices(P, used, pa, pb, u, tol, h0):
+    """Check (11)'s vertices on the input edges pa pb (rows, unit directions u): every
+    used vertex (indices `used`) in the box of the edge widened by tol and on it
+    (_on_edge), as (edge rows, vertices) chunks.  The candidates come from a uniform
+    grid of the used vertices (cell: h0, the caller's median mesh edge length, at least
+    1e-5 of the extent; doubled while the edges meet too many cells), in the cells
+    along each edge (_segment_cells), so a long edge costs its length in cells, not its
+    box's volume.  A point in the widened box within tol of the line is within 5 tol of
+    the segment (beyond an end by at most 2 tol / |u_k|, |u_k| >= 1 / sqrt(3) on the
+    dominant axis k), so the cells within 5 tol (and rounding) of the segment hold
+    every candidate; the cell of a point and the cell bounds come from the same
+    monotone expression floor((x - base) / h)."""
     Q = P[used]
-    ext = (hi - lo).max(axis=1)
-    base = np.minimum(lo.min(axis=0), Q.min(axis=0))
-    span = float((np.maximum(hi.max(axis=0), Q.max(axis=0)) - base).max())
-    h = max(float(np.percentile(ext, 90)), span * 1e-5)
-    if not h > 0:
+    base = np.minimum(Q.min(axis=0), np.minimum(pa, pb).min(axis=0) - tol)
+    top = np.maximum(Q.max(axis=0), np.maximum(pa, pb).max(axis=0) + tol)
+    span = float((top - base).max())
+    eps = np.finfo(np.float64).eps
+    w = 5.0 * tol + 64 * eps * max(float(np.abs(base).max()), float(np.abs(top).max()))
+    d = pb - pa
+    k = np.argmax(np.abs(d), axis=1)
+    rows = np.arange(len(d))
+    lo_k = np.minimum(pa, pb)[rows, k] - w
+    hi_k = np.maximum(pa, pb)[rows, k] + w
+    h = max(float(h0), span * 1e-5, w)
+    if not (h > 0 and np.isfinite(h)):
         h = 1.0
-    while True:   # coarser cells while the boxes meet too many (long boxes are few)
-        c0 = np.floor((lo - base) / h).astype(np.int64)
-        c1 = np.floor((hi - base) / h).astype(np.int64)
-        nc = c1 - c0 + 1
-        ncell = nc.prod(axis=1)
-        if int(ncell.sum()) <= 27 * len(lo) + (1 << 20):
+    budget = 32 * (len(Q) + len(pa)) + (1 << 20)
+    while True:   # coarser cells while the edges meet too many
+        dims = np.floor((top - base) / h).astype(np.int64) + 1
+        s0 = np.clip(np.floor((lo_k - base[k]) / h), 0, dims[k] - 1).astype(np.int64)
+        s1 = np.clip(np.floor((hi_k - base[k]) / h), 0, dims[k] - 1).astype(np.int64)
+        ns = s1 - s0 + 1
+        if int(ns.sum()) <= budget:       # slabs of at most 3 x 3 cells (w << h)
             break
         h *= 2.0
     cell = np.floor((Q - base) / h).astype(np.int64)
-    dims = np.maximum(cell.max(axis=0), c1.max(axis=0)) + 1
     ck = (cell[:, 0] * dims[1] + cell[:, 1]) * dims[2] + cell[:, 2]
     order = np.argsort(ck, kind="stable")
     cks = ck[order]
-    # every (row, cell) of the rows' boxes, row-major
-    rc = np.repeat(np.arange(len(lo)), ncell)
-    k = np.arange(len(rc)) - np.repeat(np.cumsum(ncell) - ncell, ncell)
-    nz, ny = nc[rc, 2], nc[rc, 1]
-    cz = c0[rc, 2] + k % nz
-    cy = c0[rc, 1] + (k // nz) % ny
-    cx = c0[rc, 0] + k // (nz * ny)
-    key = (cx * dims[1] + cy) * dims[2] + cz
-    a_all = np.searchsorted(cks, key, side="left")
-    cnt_all = np.searchsorted(cks, key, side="right") - a_all
-    row_end = np.cumsum(ncell)                       # (row, cell) entries per row
-    row_pairs = np.cumsum(np.bincount(rc, weights=cnt_all, minlength=len(lo)).astype(np.int64))
+    blo, bhi = np.minimum(pa, pb) - tol, np.maximum(pa, pb) + tol
+    ends = np.cumsum(ns)
     s = 0
-    while s < len(lo):
-        done = int(row_pairs[s - 1]) if s else 0
-        e = max(s + 1, int(np.searchsorted(row_pairs, done + _PAIR_CHUNK, side="right")))
-        e = min(e, len(lo))
-        j0 = int(row_end[s - 1]) if s else 0
-        j1 = int(row_end[e - 1])
-        a, cnt = a_all[j0:j1], cnt_all[j0:j1]
-        si = np.repeat(rc[j0:j1], cnt)
-        start = np.repeat(a - (np.cumsum(cnt) - cnt), cnt)
-        vi = used[order[start + np.arange(int(cnt.sum()))]]
-        yield si, vi
+    while s < len(pa):
+        done = int(ends[s - 1]) if s else 0
+        e = min(len(pa), max(s + 1, int(np.searchsorted(ends, done + _SLAB_CHUNK,
+                                                        side="right"))))
+        nse = ns[s:e]
+        rep = s + np.repeat(np.arange(e - s), nse)
+        sl = s0[rep] + np.arange(len(rep)) - np.repeat(np.cumsum(nse) - nse, nse)
+        ei, key = _segment_cells(pa[rep], pb[rep], k[rep], sl, base, dims, h, w)
+        ei = rep[ei]
         s = e
+        a = np.searchsorted(cks, key, side="left")
+        cnt = np.searchsorted(cks, key, side="right") - a
+        si = np.repeat(ei, cnt)
+        vi = used[order[np.repeat(a - (np.cumsum(cnt) - cnt), cnt) +
+                        np.arange(int(cnt.sum()))]]
+        X = P[vi]
+        ok = np.all(X >= blo[si], axis=1) & np.all(X <= bhi[si], axis=1)
+        si, vi, X = si[ok], vi[ok], X[ok]
+        ok = _on_edge(X, pa[si], pb[si], u[si], tol)
+        yield si[ok], vi[ok]
 
 
 def _chain_edges(P, V, E, pairs, mg, tol, diam):
@@ -604,16 +671,11 @@ def _chain_edges(P, V, E, pairs, mg, tol, diam):
     pr, pa, pb, L, u = pr[good], pa[good], pb[good], L[good], u[good]
     if len(pr) == 0:
         return set()
-    blo, bhi = np.minimum(pa, pb) - tol, np.maximum(pa, pb) + tol
     used = np.unique(E)
-    ns, nv = [], []
-    for si, vi in _box_pairs(P, used, blo, bhi):
-        X = P[vi]
-        ok = np.all(X >= blo[si], axis=1) & np.all(X <= bhi[si], axis=1)
-        si, vi, X = si[ok], vi[ok], X[ok]
-        ok = _on_edge(X, pa[si], pb[si], u[si], tol)
-        ns.append(si[ok])
-        nv.append(vi[ok])
+    ns, nv = [np.zeros(0, np.int64)], [np.zeros(0, np.int64)]
+    for si, vi in _edge_vertices(P, used, pa, pb, u, tol, _median_length(P, E)):
+        ns.append(si)
+        nv.append(vi)
     si = np.concatenate(ns)
     vi = np.concatenate(nv)
     # the vertices near ab with a mesh edge to another one near ab: the candidates' ends
@@ -656,6 +718,43 @@ def _chain_edges(P, V, E, pairs, mg, tol, diam):
     bad = si[:-1][same][~link]
     ok[bad] = False
     return {(min(a, b), max(a, b)) for a, b in pr[ok].tolist()}
+
+
+def _edge_loop(P, V, E, pairs, mg, tol):
+    """Check (11) one input edge at a time (the reference for _chain_edges, and the
+    path for the edges it does not pass): for each pair (a, b) of input indices (once
+    per (min, max) key), the mesh edges E (sorted unique rows) with both ends in the
+    box of a, b widened by tol and on ab (_on_edge) must form a chain from a to b
+    (merged: mg) (_edge_chain).  Returns the failures as (a, b, length of those mesh
+    edges, length of ab)."""
+    bad = []
+    if not len(pairs):
+        return bad
+    EA, EB = P[E[:, 0]], P[E[:, 1]]
+    elen = np.linalg.norm(EB - EA, axis=1)
+    elo = np.minimum(EA, EB)
+    ehi = np.maximum(EA, EB)
+    e_by = [np.argsort(elo[:, x], kind="stable") for x in range(3)]
+    elo_sorted = [elo[e_by[x], x] for x in range(3)]
+    seen = set()
+    for a, b in pairs:
+        if (min(a, b), max(a, b)) in seen:
+            continue
+        seen.add((min(a, b), max(a, b)))
+        pa, pb = V[a], V[b]
+        u = pb - pa
+        L = float(np.linalg.norm(u))
+        u = u / L
+        blo, bhi = np.minimum(pa, pb) - tol, np.maximum(pa, pb) + tol
+        c = _window(e_by, elo_sorted, blo, bhi)
+        c = c[np.all(elo[c] >= blo, axis=1) & np.all(ehi[c] <= bhi, axis=1)]
+        c = c[_on_edge(EA[c], pa, pb, u, tol) & _on_edge(EB[c], pa, pb, u, tol)]
+        # the vertices on the edge, in order along it, are joined by mesh edges
+        # (with points placed within rounding of the edge, a flat triangle can
+        # hold both the edge and a chain of two subedges)
+        if not _edge_chain(P, E, c, pa, pb, u, (mg.get(a, a), mg.get(b, b))):
+            bad.append((a, b, float(elen[c].sum()), L))
+    return bad
 
 
 def _edge_chain(P, E, c, pa, pb, u, ends):
@@ -1088,7 +1187,6 @@ def check_plc_tetmesh(points, tets, neighbors, vertices, facets, *, volume=None,
                                                   (2, 3))]))
     E = np.stack([ekey // n, ekey % n], axis=1)
     del ekey
-    bad_edge = []
     mg = {int(k): int(v) for k, v in (merged or {}).items()}
     allpairs = []
     for f in flist:
@@ -1098,35 +1196,12 @@ def check_plc_tetmesh(points, tets, neighbors, vertices, facets, *, volume=None,
             allpairs += list(zip(r, r[1:] + r[:1])) if len(r) >= 3 else [tuple(r)]
     if groups:
         allpairs = [(a, b) for a, b in allpairs if (min(a, b), max(a, b)) not in inner]
-    # vectorised path (the same test for all edges at once); the per-edge loop below
-    # checks the edges it does not pass and names the failures
+    # vectorised path (the same test for all edges at once); the per-edge loop
+    # (_edge_loop) checks the edges it does not pass and names the failures
     seen = _chain_edges(P, V, E, np.array(allpairs, np.int64).reshape(-1, 2), mg, tol,
                         diam)
     rest = [(a, b) for a, b in allpairs if (min(a, b), max(a, b)) not in seen]
-    if rest:
-        EA, EB = P[E[:, 0]], P[E[:, 1]]
-        elen = np.linalg.norm(EB - EA, axis=1)
-        elo = np.minimum(EA, EB)
-        ehi = np.maximum(EA, EB)
-        e_by = [np.argsort(elo[:, x], kind="stable") for x in range(3)]
-        elo_sorted = [elo[e_by[x], x] for x in range(3)]
-    for a, b in rest:
-        if (min(a, b), max(a, b)) in seen:
-            continue
-        seen.add((min(a, b), max(a, b)))
-        pa, pb = V[a], V[b]
-        u = pb - pa
-        L = float(np.linalg.norm(u))
-        u = u / L
-        blo, bhi = np.minimum(pa, pb) - tol, np.maximum(pa, pb) + tol
-        c = _window(e_by, elo_sorted, blo, bhi)
-        c = c[np.all(elo[c] >= blo, axis=1) & np.all(ehi[c] <= bhi, axis=1)]
-        c = c[_on_edge(EA[c], pa, pb, u, tol) & _on_edge(EB[c], pa, pb, u, tol)]
-        # the vertices on the edge, in order along it, are joined by mesh edges
-        # (with points placed within rounding of the edge, a flat triangle can
-        # hold both the edge and a chain of two subedges)
-        if not _edge_chain(P, E, c, pa, pb, u, (mg.get(a, a), mg.get(b, b))):
-            bad_edge.append((a, b, float(elen[c].sum()), L))
+    bad_edge = _edge_loop(P, V, E, rest, mg, tol)
     if bad_edge:
         _fail("edges", "input edges not a union of mesh edges", bad_edge,
               lambda x: f"edge {x[0]}-{x[1]}: mesh edges {x[2]!r} long, edge {x[3]!r}")
