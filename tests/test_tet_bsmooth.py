@@ -50,7 +50,7 @@ def _move(eng, v, n_random=16, seed=12345):
     B.VIS[:] = 0
     g, seed, kind = BS.smooth_boundary_vertex(S.P, S.T, S.NB, S.VT, B.IN, B.FM, B.VIS, 1,
                                               STAR, BS.new_bwork(), PL, PLOK, v + FIRST,
-                                              n_random, np.int64(seed), FIXED, 0.0, 0.0)
+                                              n_random, np.int64(seed), FIXED, 0.0, 0.0, 0.0)
     return g, int(kind)
 
 

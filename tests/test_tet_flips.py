@@ -346,7 +346,7 @@ def test_insert_star_parts_a_tetrahedron_on_two_facets_of_a_ridge():
     nv = eng.nv
     eng.S.P[nv] = 0.0
     code, gain, seed = FL.insert_star(eng.S, eng.W, eng.CT, eng.B, FL.new_flip_work(), t,
-                                      nv, 0.0, 0.0, 0.5, 32, np.int64(88172645))
+                                      nv, 0.0, 0.0, 0.5, 32, np.int64(88172645), 0.0)
     assert code == OK and gain > 0.5
     eng.nv += 1
     P, T, nb, faces = _result(eng)

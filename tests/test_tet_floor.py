@@ -214,3 +214,181 @@ def test_protected_in_a_run_is_the_loop(monkeypatch):
                             merge_coplanar=False)
     assert m.report["improvement"]["protected"]["skipped"] > 0
     assert calls["n"] > 100 and calls["hits"] > 100
+
+
+
+def _nearest(P):
+    from scipy.spatial import cKDTree
+    d, _ = cKDTree(P).query(P, k=2)
+    return d[:, 1]
+
+
+def _spy_optimize(monkeypatch):
+    """Wrap tet/optimize.optimize: record the points before it, the floor it is given
+    and its report."""
+    from lepp.tet import optimize as O
+    from lepp.tet.mesh import FIRST
+    box = {}
+    real = O.optimize
+
+    def spy(eng, imp, **kw):
+        box["before"] = eng.S.P[FIRST:eng.nv].copy()
+        box["floor2"] = imp.floor2
+        box["rep"] = real(eng, imp, **kw)
+        return box["rep"]
+
+    monkeypatch.setattr(O, "optimize", spy)
+    return box
+
+
+def test_sliver_removal_keeps_the_floor(monkeypatch):
+    """fan_cube(30) with sliver removal (the default): main e2814de's smoothing moved
+    367 vertices to less than the floor (1.7e-12) from another one, the closest
+    4.8e-14, and to 5.7e-13 from the corner at the origin (under half the floor).  Now
+    a move keeps the vertex's distance to the faces of its star opposite it and its
+    shortest edge at least the floor (tet/optimize.star_far): none of the 4,259 moved
+    vertices ends within the floor of another vertex.  (The improvement itself leaves 462 vertices
+    within the floor of another before the sliver removal, the closest 4.8e-14 apart:
+    it keeps a new point half the floor from the ends of the edge it splits only.)"""
+    box = _spy_optimize(monkeypatch)
+    kw, vol = fan_cube(30)
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_vertices=10000,
+                            merge_coplanar=False)
+    V = kw["vertices"]
+    floor = R.resolution_floor(V)
+    assert box["floor2"] == floor ** 2
+    assert sum(box["rep"]["moves"]) > 1000
+    P0, P = box["before"], m.points
+    d0 = _nearest(P0)
+    assert d0.min() < floor / 2                # the improvement's cascade is there
+    near = _nearest(P)
+    assert near.min() >= min(floor, d0.min())
+    moved = np.flatnonzero(np.any(P[:len(P0)] != P0, axis=1))
+    changed = np.r_[moved, np.arange(len(P0), len(P))]
+    assert len(moved) > 1000
+    assert (np.linalg.norm(P[moved], axis=1) < 1e-10).sum() > 100   # next to the corner
+    assert near[changed].min() >= floor
+    assert np.linalg.norm(P[len(V):], axis=1).min() >= floor / 2
+    check_plc_tetmesh(m.points, m.tets, m.neighbors, V, kw["facets"], volume=vol,
+                      delaunay=False)
+
+
+def _moves_with_floor(eng, floor2, verts, boundary):
+    """Each vertex of verts moved by the sliver removal's kernel (optimize.smooth_vertex,
+    or bsmooth.smooth_boundary_vertex) from the same state with no floor and with
+    floor2, then put back: (vertex, shortest edge before, nearest vertex after the move
+    with the floor, with none) for those that moved either way."""
+    from lepp.tet import bsmooth as BS
+    from lepp.tet import optimize as O
+    from lepp.tet.mesh import FIRST
+    S, B = eng.S, eng.B
+    FIXED = np.zeros(len(S.P), np.uint8)
+    FIXED[:FIRST + eng.n_input] = 1
+    STAR = np.zeros(4096, np.int32)
+    PL, PLOK = BS.facet_planes(eng)
+    BW = BS.new_bwork()
+    Q = S.P[FIRST:eng.nv]
+    out = []
+    stamp = 1
+    for v in verts:
+        x0 = S.P[v].copy()
+        e0 = np.sort(np.linalg.norm(Q - x0, axis=1))[1]
+        got = []
+        for f2 in (floor2, 0.0):
+            B.VIS[:] = 0
+            if boundary:
+                g, _, _ = BS.smooth_boundary_vertex(S.P, S.T, S.NB, S.VT, B.IN, B.FM, B.VIS,
+                                                    stamp, STAR, BW, PL, PLOK, v, 16,
+                                                    np.int64(v + 7), FIXED, 0.0, 0.0, f2)
+            else:
+                g, _ = O.smooth_vertex(S.P, S.T, S.NB, S.VT, B.IN, B.FM, B.VIS, stamp, STAR,
+                                       v, 16, np.int64(v + 7), FIXED, 0.0, 0.0, f2)
+            d = np.linalg.norm(Q - S.P[v], axis=1)
+            d[v - FIRST] = np.inf
+            got.append(d.min() if g > 0 else None)
+            S.P[v] = x0
+        if got[0] is not None or got[1] is not None:
+            out.append((v, e0, got[0], got[1]))
+    return out
+
+
+def test_sliver_removal_floor_that_binds(monkeypatch):
+    """The smoothing kernels on the mesh sliver removal starts from (stl_block_hole,
+    min_dihedral 15, vol / 300), each vertex moved from the same state with a floor of
+    the median edge and with none: with the floor, a moved vertex ends at
+    least min(floor, its shortest edge before) from every vertex (brute force over all
+    of them; facet and segment points through the domain, which on this part is every
+    way); without it some moves would end closer (the floor binds), and some moves are
+    taken with the floor too (measured: 38 interior and 44 boundary moves with the
+    floor; without it 277 and 139 end closer)."""
+    from lepp.tet import optimize as O
+    from lepp.tet.mesh import FIRST
+    res = {}
+    inner = O.optimize
+
+    def run(eng, imp, **kw):
+        S = eng.S
+        ns = int(eng.CT[R.CT_SLOTS])
+        T4 = S.T[:4 * ns].reshape(-1, 4)
+        alive = (S.ALIVE[:ns] == 1) & (eng.B.IN[:ns] != 0) & np.all(T4 > 0, axis=1)
+        E = np.unique(np.sort(np.concatenate([T4[alive][:, [i, j]] for i in range(4)
+                                              for j in range(i + 1, 4)]), axis=1), axis=0)
+        med = float(np.median(np.linalg.norm(S.P[E[:, 0]] - S.P[E[:, 1]], axis=1)))
+        floor = med
+        free = np.arange(FIRST + eng.n_input, eng.nv)
+        onb = np.zeros(len(S.P), bool)
+        FM = eng.B.FM[:4 * ns].reshape(-1, 4)
+        t, k = np.nonzero((FM != 0) & alive[:, None])
+        for j in range(4):
+            sel = k != j
+            onb[T4[t[sel], j]] = True
+        res["floor"] = floor
+        res["inner"] = _moves_with_floor(eng, floor ** 2, free[~onb[free]][:600], False)
+        res["bnd"] = _moves_with_floor(eng, floor ** 2, free[onb[free]][:600], True)
+        return inner(eng, imp, **kw)
+
+    monkeypatch.setattr(O, "optimize", run)
+    kw, vol = Z.stl_block_hole()
+    lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300)
+    floor = res["floor"]
+    for name in ("inner", "bnd"):
+        out = res[name]
+        with_floor = [(e0, d) for v, e0, d, d0 in out if d is not None]
+        assert len(with_floor) > 20, (name, len(with_floor))
+        assert all(d >= min(floor, e0) for e0, d in with_floor)
+        closer = [d0 for v, e0, d, d0 in out if d0 is not None and d0 < min(floor, e0)]
+        assert len(closer) > 5, (name, len(closer))
+
+
+def test_insert_star_keeps_the_floor():
+    """flip.insert_star on test_tet_flips' flat tetrahedron under a ridge: with no floor
+    the new vertex goes in, at d from the nearest vertex and h from the nearest face of
+    its star opposite it; with a floor above d it does not (nothing changes); with one
+    below min(d, h) it goes in (the random candidates follow the best one so far, which
+    may then differ), at least the floor from every vertex and face."""
+    from lepp.tet import flip as FL
+    from lepp.tet.optimize import apex_near2
+    from test_tet_flips import _engine, _result
+    from lepp._codes import OK
+    X = np.array([[-1, 0, 0], [1, 0, 0], [0, 1, 0.16], [0, -1, 0.16], [0, 0, 1.5]], float)
+
+    def insert(floor2):
+        eng = _engine(X, [[0, 1, 2, 3], [0, 2, 3, 4], [1, 2, 3, 4]])
+        t = [s for s in range(3) if sorted(eng.tet_verts(s)) == [1, 2, 3, 4]][0]
+        nv = eng.nv
+        eng.S.P[nv] = 0.0
+        code, gain, _ = FL.insert_star(eng.S, eng.W, eng.CT, eng.B, FL.new_flip_work(), t,
+                                       nv, 0.0, 0.0, 0.5, 32, np.int64(88172645), floor2)
+        if code != OK:
+            return None
+        eng.nv += 1
+        P, T, _, _ = _result(eng)
+        v = len(P) - 1
+        h = min(apex_near2(P, v, *[int(x) for x in r if x != v])[1]
+                for r in T if v in r) ** 0.5
+        return P[v], _nearest(P)[-1], h
+    x, d, h = insert(0.0)
+    assert d > 0.1 and 0 < h < d
+    assert insert((1.01 * d) ** 2) is None
+    got = insert((0.9 * h) ** 2)
+    assert got is not None and min(got[1], got[2]) >= 0.9 * h

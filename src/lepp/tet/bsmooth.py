@@ -39,7 +39,12 @@ keeps the dihedral angle at that edge, whose rounding must not count as a gain) 
   segment point); for a facet point the fan is consistently oriented, so this is the
   star-shaped test: v stays inside the polygon l0 .. l(m-1), i.e. in the union of its old
   subfaces, inside F;
-- the quality floor and volume bound of the interior smoothing hold (qfloor, vmax).
+- the quality floor and volume bound of the interior smoothing hold (qfloor, vmax);
+- v comes no closer than the resolution floor to another vertex through the domain:
+  its distance to every face opposite it in the inside tetrahedra of its star stays at
+  least the floor, and its shortest edge (in the finite ones) too, or at least what it
+  was (optimize.star_far, as in the interior smoothing; not the outside tetrahedra's
+  faces, star_near2: through the outside only the edges at v are bounded).
 A move changes no topology: every subface keeps its facet mark, every subsegment stays
 a chain of mesh edges on its input edge.
 """
@@ -51,7 +56,7 @@ from .._jit import njit
 from .geometry import vol6
 from .mesh import INF, OUT, FIRST, CT_SLOTS
 from .improve import tet_measures, orient_proj, normal_axis
-from .optimize import vertex_star
+from .optimize import vertex_star, star_near2, star_far
 
 NOT_MOVABLE = 0
 ON_FACET = 1
@@ -271,11 +276,11 @@ def _rand(seed):
 
 @njit(refcount=False)
 def smooth_boundary_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, BW, PL, PLOK, v,
-                           n_random, seed, FIXED, qfloor, vmax):
+                           n_random, seed, FIXED, qfloor, vmax, floor2):
     """Try to move boundary vertex v within its facet or along its input edge (module
-    docstring).  Returns (gain in degrees of the smallest dihedral angle of the inside
-    tetrahedra of its star, 0 if not moved; new seed; NOT_MOVABLE, ON_FACET or
-    ON_SEGMENT)."""
+    docstring; floor2: the resolution floor, squared, 0 for none).  Returns (gain in
+    degrees of the smallest dihedral angle of the inside tetrahedra of its star, 0 if
+    not moved; new seed; NOT_MOVABLE, ON_FACET or ON_SEGMENT)."""
     if FIXED[v] != 0:
         return 0.0, seed, NOT_MOVABLE
     n = vertex_star(T, NB, VT, VIS, stamp, STAR, v)
@@ -383,6 +388,12 @@ def smooth_boundary_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, BW, PL, PLOK,
         return 0.0, seed, NOT_MOVABLE
     qmin = min(qfloor, q0)
     vlim = max(vmax, v0) if vmax > 0.0 else np.inf
+    elim = 0.0
+    hlim = 0.0
+    if floor2 > 0.0:
+        e0, h0 = star_near2(P, T, IN, STAR, n, v)
+        elim = min(floor2, e0)
+        hlim = floor2
     x0 = P[v, 0]
     y0 = P[v, 1]
     z0 = P[v, 2]
@@ -420,7 +431,7 @@ def smooth_boundary_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, BW, PL, PLOK,
             P[v, 1] = cy - h * ny
             P[v, 2] = cz - h * nz
             s = _evaluate(P, T, IN, STAR, n, v, BW, ns, qmin, vlim)
-            if s > best + MIN_GAIN:
+            if s > best + MIN_GAIN and star_far(P, T, IN, STAR, n, v, elim, hlim):
                 best = s
                 bx = P[v, 0]
                 by = P[v, 1]
@@ -440,7 +451,7 @@ def smooth_boundary_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, BW, PL, PLOK,
             for c in range(3):
                 P[v, c] = P[ea, c] + s_ * (P[eb, c] - P[ea, c])
             s = _evaluate(P, T, IN, STAR, n, v, BW, ns, qmin, vlim)
-            if s > best + MIN_GAIN:
+            if s > best + MIN_GAIN and star_far(P, T, IN, STAR, n, v, elim, hlim):
                 best = s
                 sb = s_
                 bx = P[v, 0]
@@ -454,7 +465,7 @@ def smooth_boundary_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, BW, PL, PLOK,
 
 @njit(refcount=False)
 def bsmooth_pass(P, T, NB, VT, IN, FM, VIS, stamp0, STAR, BW, PL, PLOK, verts, n_random,
-                 seed, FIXED, qfloor, vmax, MOVED, nmoved, COUNTS):
+                 seed, FIXED, qfloor, vmax, floor2, MOVED, nmoved, COUNTS):
     """smooth_boundary_vertex on each of verts; the moved ones appended to MOVED from
     nmoved.  COUNTS[0] += facet points moved, COUNTS[1] += segment points moved,
     COUNTS[2] += boundary points tried (movable ones).  Returns (new nmoved, last stamp,
@@ -465,7 +476,7 @@ def bsmooth_pass(P, T, NB, VT, IN, FM, VIS, stamp0, STAR, BW, PL, PLOK, verts, n
         stamp += 1
         g, seed, kind = smooth_boundary_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, BW,
                                                PL, PLOK, verts[i], n_random, seed, FIXED,
-                                               qfloor, vmax)
+                                               qfloor, vmax, floor2)
         if kind != NOT_MOVABLE:
             COUNTS[2] += 1
         if g > 0.0:

@@ -54,6 +54,7 @@ from .mesh import CT_SLOTS, CT_FREE
 from .geometry import vol6
 from .improve import tet_measures
 from .lepp import edge_ring
+from .optimize import apex_near2
 
 MAX_RING = 7            # edge removal for rings of 3 .. MAX_RING tetrahedra
 NO_FLIP = 16            # a flip kernel's answer: nothing improving was possible
@@ -652,7 +653,27 @@ def _cavity_star(S, B, FW, t, nv, need, qmin, vlim):
 
 
 @njit(refcount=False)
-def insert_star(S, W, CT, B, FW, t, nv, qfloor, vmax, gain_min, n_random, seed):
+def _far_from_all(P, NEWV, m, nv, floor2):
+    """The new vertex nv of the new tetrahedra NEWV[:4m] is at least sqrt(floor2) from
+    every other vertex: from every vertex and every face opposite it in the new
+    tetrahedra (optimize.apex_near2; a vertex outside the cavity is at least the
+    distance to such a face away)."""
+    if floor2 <= 0.0:
+        return True
+    for j in range(m):
+        b = 4 * j
+        k = 0
+        while k < 3 and NEWV[b + k] != nv:
+            k += 1
+        e, h = apex_near2(P, nv, NEWV[b + ((k + 1) & 3)], NEWV[b + ((k + 2) & 3)],
+                          NEWV[b + ((k + 3) & 3)])
+        if e < floor2 or h < floor2:
+            return False
+    return True
+
+
+@njit(refcount=False)
+def insert_star(S, W, CT, B, FW, t, nv, qfloor, vmax, gain_min, n_random, seed, floor2):
     """Insert the new vertex nv into a cavity around inside tetrahedron t
     (_cavity_star): every boundary face of the cavity (subfaces among them, which keep
     their marks) is joined to nv (module docstring).  nv goes to the best of a few
@@ -663,7 +684,9 @@ def insert_star(S, W, CT, B, FW, t, nv, qfloor, vmax, gain_min, n_random, seed):
     exact orient3d (so nv lies strictly inside the cavity, off every subface) and within
     the q and volume limits (those of the cavity if weaker).  Taken if the smallest
     dihedral angle of the new tetrahedra exceeds t's by more than gain_min degrees
-    (and so every old one's: t is in the cavity).  Returns (OK, gain, seed), (NO_FLIP,
+    (and so every old one's: t is in the cavity), and a candidate within the
+    resolution floor sqrt(floor2) of another vertex does not count (_far_from_all;
+    floor2 = 0: no floor).  Returns (OK, gain, seed), (NO_FLIP,
     0, seed) or (FULL, 0, seed): no slot (grow the tetrahedron arrays; nothing
     changed).  S.P needs room for nv."""
     T = S.T
@@ -781,7 +804,7 @@ def insert_star(S, W, CT, B, FW, t, nv, qfloor, vmax, gain_min, n_random, seed):
         P[nv, 1] = py
         P[nv, 2] = pz
         nold, m, s = _cavity_star(S, B, FW, t, nv, need, qmin, vlim)
-        if s > best:
+        if s > best and _far_from_all(P, FW.NEWV, m, nv, floor2):
             best = s
             bx = px
             by = py
@@ -801,11 +824,12 @@ def insert_star(S, W, CT, B, FW, t, nv, qfloor, vmax, gain_min, n_random, seed):
 
 @njit(refcount=False)
 def insert_pass(S, W, CT, B, FW, LIST, n, start, target, qfloor, vmax, gain_min, nv,
-                max_nv, cap_nv, n_random, seed, COUNTS, NEWVS, k0):
+                max_nv, cap_nv, n_random, seed, COUNTS, NEWVS, k0, floor2):
     """insert_star on the tetrahedra LIST[start:n] still below target (degrees), new
     vertices nv, nv + 1, ... up to max_nv (the vertex budget) into NEWVS[k0:].  Returns
     (code, i, nv, seed, k): OK when done, BUDGET at max_nv, FULL at i (grow the vertex
-    arrays if nv == cap_nv, else the tetrahedron arrays, and call again from i)."""
+    arrays if nv == cap_nv, else the tetrahedron arrays, and call again from i).
+    floor2: the resolution floor, squared (insert_star)."""
     P = S.P
     T = S.T
     k = k0
@@ -820,7 +844,7 @@ def insert_pass(S, W, CT, B, FW, LIST, n, start, target, qfloor, vmax, gain_min,
         if nv >= cap_nv:
             return FULL, i, nv, seed, k
         code, gain, seed = insert_star(S, W, CT, B, FW, t, nv, qfloor, vmax, gain_min,
-                                       n_random, seed)
+                                       n_random, seed, floor2)
         if code == FULL:
             return FULL, i, nv, seed, k
         if code == OK:

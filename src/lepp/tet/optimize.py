@@ -14,7 +14,17 @@ best of a few candidate positions -- the centroid of its link (Laplacian smoothi
 and random points in a ball of a fraction of its shortest edge, shrinking -- if that
 raises the smallest dihedral angle of its star.  A move is kept only if every
 tetrahedron of the star keeps a strictly positive volume by the exact orient3d, so no
-tetrahedron is ever flat or inverted; a move does not change the topology.  Then the
+tetrahedron is ever flat or inverted; a move does not change the topology.  Nor may a
+move bring the vertex within the resolution floor of another vertex
+(refine3d.resolution_floor, the improvement's imp.floor2: 1e-12 of the diameter;
+star_far): its distance to every face of its star opposite it stays at least the
+floor, and its shortest edge too (or, if already below it, at least what it was).  A
+vertex outside the star is at least such a distance away (the segment to it leaves
+the star through a face opposite v), so after a move v is at least min(floor, its
+distance to the nearest vertex before) from every vertex, and the smallest distance
+between two vertices never drops below min(floor, what it was) (for the boundary
+points below: through the domain, tet/bsmooth.py).  Where the floor does not bind,
+the moves are those without it.  Then the
 boundary Steiner points of the tetrahedra still bad move the same way but within their
 facet's plane or along their input edge (tet/bsmooth.py; not with boundary=False, the
 driver's surface="keep").  Input vertices stay where they are (so every input vertex is
@@ -66,6 +76,120 @@ def vertex_star(T, NB, VT, VIS, stamp, STAR, v):
 
 
 @njit(refcount=False)
+def apex_near2(P, v, a, b, c):
+    """(smallest squared distance from v to a, b and c; squared distance from v to the
+    triangle (a, b, c)), in float64.  The closest point of the triangle: by the region
+    of its plane the projection of v falls in (a vertex, an edge, the inside), from the
+    dot products of v - a, v - b, v - c with the edge vectors.
+
+        v           the distance from v to the triangle bounds the distance to any
+       /|\\          point beyond it seen from v (a flat tetrahedron whose v lies in
+      a-+-c          the plane of (a, b, c) but outside the triangle is not close)
+       \\|/
+        b
+    """
+    e = np.inf
+    for u in (a, b, c):
+        e = min(e, (P[u, 0] - P[v, 0]) ** 2 + (P[u, 1] - P[v, 1]) ** 2 +
+                (P[u, 2] - P[v, 2]) ** 2)
+    ab0 = P[b, 0] - P[a, 0]
+    ab1 = P[b, 1] - P[a, 1]
+    ab2 = P[b, 2] - P[a, 2]
+    ac0 = P[c, 0] - P[a, 0]
+    ac1 = P[c, 1] - P[a, 1]
+    ac2 = P[c, 2] - P[a, 2]
+    ap0 = P[v, 0] - P[a, 0]
+    ap1 = P[v, 1] - P[a, 1]
+    ap2 = P[v, 2] - P[a, 2]
+    d1 = ab0 * ap0 + ab1 * ap1 + ab2 * ap2
+    d2 = ac0 * ap0 + ac1 * ap1 + ac2 * ap2
+    if d1 <= 0.0 and d2 <= 0.0:                   # region of a
+        return e, ap0 * ap0 + ap1 * ap1 + ap2 * ap2
+    bp0 = P[v, 0] - P[b, 0]
+    bp1 = P[v, 1] - P[b, 1]
+    bp2 = P[v, 2] - P[b, 2]
+    d3 = ab0 * bp0 + ab1 * bp1 + ab2 * bp2
+    d4 = ac0 * bp0 + ac1 * bp1 + ac2 * bp2
+    if d3 >= 0.0 and d4 <= d3:                    # region of b
+        return e, bp0 * bp0 + bp1 * bp1 + bp2 * bp2
+    cp0 = P[v, 0] - P[c, 0]
+    cp1 = P[v, 1] - P[c, 1]
+    cp2 = P[v, 2] - P[c, 2]
+    d5 = ab0 * cp0 + ab1 * cp1 + ab2 * cp2
+    d6 = ac0 * cp0 + ac1 * cp1 + ac2 * cp2
+    if d6 >= 0.0 and d5 <= d6:                    # region of c
+        return e, cp0 * cp0 + cp1 * cp1 + cp2 * cp2
+    s = -1.0
+    t = -1.0
+    vc = d1 * d4 - d3 * d2
+    vb = d5 * d2 - d1 * d6
+    va = d3 * d6 - d5 * d4
+    if vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:     # edge ab
+        s = d1 / (d1 - d3)
+        t = 0.0
+    elif vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:   # edge ac
+        s = 0.0
+        t = d2 / (d2 - d6)
+    elif va <= 0.0 and d4 - d3 >= 0.0 and d5 - d6 >= 0.0:   # edge bc
+        w = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        s = 1.0 - w
+        t = w
+    else:                                         # inside
+        den = va + vb + vc
+        if not den > 0.0:
+            return e, 0.0
+        s = vb / den
+        t = vc / den
+    q0 = ap0 - s * ab0 - t * ac0
+    q1 = ap1 - s * ab1 - t * ac1
+    q2 = ap2 - s * ab2 - t * ac2
+    return e, q0 * q0 + q1 * q1 + q2 * q2
+
+
+@njit(refcount=False)
+def star_near2(P, T, IN, STAR, n, v):
+    """(shortest squared edge at v over the finite tetrahedra STAR[:n] around v,
+    smallest squared distance from v to a face opposite it in the inside ones)
+    (apex_near2); inf where there are none.  Only the inside tetrahedra's faces: the
+    engine keeps the whole tetrahedralization, and outside the domain it holds flat
+    tetrahedra between a facet and the hull whose face opposite a facet point lies in
+    the facet's plane, within rounding of the point, which moves in that plane (the
+    2,400-facet torus: 1e-16 away, the edges 0.04 long)."""
+    e = np.inf
+    hmin = np.inf
+    for i in range(n):
+        t = STAR[i]
+        b = 4 * t
+        fin = True
+        for k in range(4):
+            if T[b + k] == INF:
+                fin = False
+        if not fin:
+            continue
+        k = 0
+        while T[b + k] != v:
+            k += 1
+        ei, hi = apex_near2(P, v, T[b + ((k + 1) & 3)], T[b + ((k + 2) & 3)],
+                            T[b + ((k + 3) & 3)])
+        e = min(e, ei)
+        if IN[t] != 0:
+            hmin = min(hmin, hi)
+    return e, hmin
+
+
+@njit(refcount=False)
+def star_far(P, T, IN, STAR, n, v, elim, hlim):
+    """v where it is now keeps its shortest edge at least sqrt(elim) and its distance to
+    the faces opposite it in the inside tetrahedra at least sqrt(hlim) (star_near2;
+    elim = hlim = 0 always passes).  The callers take elim = min(floor2, the value
+    before the move), hlim = floor2."""
+    if elim <= 0.0 and hlim <= 0.0:
+        return True
+    e, h = star_near2(P, T, IN, STAR, n, v)
+    return e >= elim and h >= hlim
+
+
+@njit(refcount=False)
 def _star_score(P, T, STAR, n):
     """(smallest dihedral angle in degrees, smallest q, largest volume) over the star;
     (-1, -1, 0) if a tetrahedron is not strictly positive (exact)."""
@@ -89,11 +213,14 @@ def _star_score(P, T, STAR, n):
 
 @njit(refcount=False)
 def smooth_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, v, n_random, seed, FIXED, qfloor,
-                  vmax):
+                  vmax, floor2):
     """Try to move vertex v (see the module docstring); a move may not bring the star's
     smallest q below min(qfloor, its value before) nor, if vmax > 0, its largest volume
-    above max(vmax, its value before).  Returns (gain in degrees of the
-    star's smallest dihedral angle, 0 if not moved; new seed)."""
+    above max(vmax, its value before), nor v's shortest edge below min(sqrt(floor2),
+    its value before), nor its distance to a face of the star opposite it below
+    sqrt(floor2) (star_far; floor2 = 0: no floor).
+    Returns (gain in degrees of the star's smallest dihedral angle, 0 if not moved; new
+    seed)."""
     if FIXED[v] != 0:
         return 0.0, seed
     n = vertex_star(T, NB, VT, VIS, stamp, STAR, v)
@@ -132,6 +259,12 @@ def smooth_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, v, n_random, seed, FIX
     start = best
     qmin = min(qfloor, q0)
     vlim = max(vmax, v0) if vmax > 0.0 else np.inf
+    elim = 0.0
+    hlim = 0.0
+    if floor2 > 0.0:
+        e0, h0 = star_near2(P, T, IN, STAR, n, v)
+        elim = min(floor2, e0)
+        hlim = floor2
     bx = x0
     by = y0
     bz = z0
@@ -152,7 +285,8 @@ def smooth_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, v, n_random, seed, FIX
             if j % 4 == 0:
                 r *= 0.5
         s, sq, sv = _star_score(P, T, STAR, n)
-        if s > best and sq >= qmin and sv <= vlim:
+        if s > best and sq >= qmin and sv <= vlim and \
+                star_far(P, T, IN, STAR, n, v, elim, hlim):
             best = s
             bx = P[v, 0]
             by = P[v, 1]
@@ -165,15 +299,15 @@ def smooth_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, v, n_random, seed, FIX
 
 @njit(refcount=False)
 def smooth_pass(P, T, NB, VT, IN, FM, VIS, stamp0, STAR, verts, n_random, seed, FIXED,
-                qfloor, vmax, MOVED):
-    """smooth_vertex on each of verts; the moved ones into MOVED.  Returns (vertices
-    moved, last stamp, seed)."""
+                qfloor, vmax, floor2, MOVED):
+    """smooth_vertex on each of verts (floor2: the resolution floor, squared); the moved
+    ones into MOVED.  Returns (vertices moved, last stamp, seed)."""
     moved = 0
     stamp = stamp0
     for i in range(verts.shape[0]):
         stamp += 1
         g, seed = smooth_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, verts[i],
-                                n_random, seed, FIXED, qfloor, vmax)
+                                n_random, seed, FIXED, qfloor, vmax, floor2)
         if g > 0.0:
             MOVED[moved] = verts[i]
             moved += 1
@@ -315,6 +449,7 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=16, qfloor=0.0, vmax=0.0
     BCOUNTS = np.zeros(4, np.int64)
     PL = None                              # facet planes, on first use
     target = float(target)
+    floor2 = float(imp.floor2)             # the resolution floor, squared (refine3d)
     n = -1
     LIST = np.zeros(0, np.int32)
     work = 0
@@ -358,7 +493,7 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=16, qfloor=0.0, vmax=0.0
             verts = np.flatnonzero(MARK).astype(np.int32)
             m, imp.stamp, seed = smooth_pass(S.P, S.T, S.NB, S.VT, B.IN, B.FM, B.VIS,
                                              imp.stamp, STAR, verts, n_random, seed, FIXED,
-                                             qfloor, vmax, MOVED)
+                                             qfloor, vmax, floor2, MOVED)
             m = int(m)
         mi = m
         if boundary and nb:
@@ -374,7 +509,7 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=16, qfloor=0.0, vmax=0.0
                 m, imp.stamp, seed = BS.bsmooth_pass(S.P, S.T, S.NB, S.VT, B.IN, B.FM,
                                                      B.VIS, imp.stamp, STAR, BW, PL, PLOK,
                                                      verts, n_random, seed, FIXED, qfloor,
-                                                     vmax, MOVED, m, BCOUNTS)
+                                                     vmax, floor2, MOVED, m, BCOUNTS)
                 m = int(m)
                 rep.update(moved_facet=int(BCOUNTS[0]), moved_segment=int(BCOUNTS[1]),
                            tried_boundary=int(BCOUNTS[2]))
@@ -393,7 +528,7 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=16, qfloor=0.0, vmax=0.0
                                                        target, float(qfloor), float(vmax),
                                                        float(insert_gain), eng.nv, max_nv,
                                                        len(S.P), n_random, seed, COUNTS,
-                                                       MOVED, k)
+                                                       MOVED, k, floor2)
                 ni += int(COUNTS[C_INSERT])
                 eng.nv = int(nv)
                 if code != FULL:
