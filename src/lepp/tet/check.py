@@ -518,7 +518,7 @@ def _window(by, srt, lo, hi):
     return by[x][a:b]
 
 
-_PAIR_CHUNK = 1 << 20
+_PAIR_CHUNK = 1 << 20     # (edge, vertex) pairs per piece of _edge_vertices
 _SLAB_CHUNK = 1 << 16     # (edge, slab) pairs per batch of _edge_vertices
 
 
@@ -631,16 +631,25 @@ def _edge_vertices(P, used, pa, pb, u, tol, h0):
         ei, key = _segment_cells(pa[rep], pb[rep], k[rep], sl, base, dims, h, w)
         ei = rep[ei]
         s = e
-        a = np.searchsorted(cks, key, side="left")
-        cnt = np.searchsorted(cks, key, side="right") - a
-        si = np.repeat(ei, cnt)
-        vi = used[order[np.repeat(a - (np.cumsum(cnt) - cnt), cnt) +
-                        np.arange(int(cnt.sum()))]]
-        X = P[vi]
-        ok = np.all(X >= blo[si], axis=1) & np.all(X <= bhi[si], axis=1)
-        si, vi, X = si[ok], vi[ok], X[ok]
-        ok = _on_edge(X, pa[si], pb[si], u[si], tol)
-        yield si[ok], vi[ok]
+        a_all = np.searchsorted(cks, key, side="left")
+        cnt_all = np.searchsorted(cks, key, side="right") - a_all
+        # (edge, vertex) pairs in pieces of about _PAIR_CHUNK (whole cells)
+        cum = np.cumsum(cnt_all)
+        c = 0
+        while c < len(key):
+            done = int(cum[c - 1]) if c else 0
+            d = min(len(key), max(c + 1, int(np.searchsorted(cum, done + _PAIR_CHUNK,
+                                                             side="right"))))
+            a, cnt = a_all[c:d], cnt_all[c:d]
+            si = np.repeat(ei[c:d], cnt)
+            vi = used[order[np.repeat(a - (np.cumsum(cnt) - cnt), cnt) +
+                            np.arange(int(cnt.sum()))]]
+            c = d
+            X = P[vi]
+            ok = np.all(X >= blo[si], axis=1) & np.all(X <= bhi[si], axis=1)
+            si, vi, X = si[ok], vi[ok], X[ok]
+            ok = _on_edge(X, pa[si], pb[si], u[si], tol)
+            yield si[ok], vi[ok]
 
 
 def _chain_edges(P, V, E, pairs, mg, tol, diam):
