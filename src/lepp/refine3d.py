@@ -423,8 +423,8 @@ def resolution_floor(X):
     angle went on below the predicates' range (tests/test_tet_floor.py fan_cube(30),
     30 sectors of 3 degrees at the origin, no volume bound, main 615dcf8: 25,068
     vertices within 1e-9 of the diameter of the corner, the closest 1.7e-52 away,
-    smallest dihedral 0.00; with the floor: 6,545, 7.6e-13 (moved there by sliver
-    removal; 9.1e-13 without it), 6.62).  1e-12 of the diameter is what the relative
+    smallest dihedral 0.00; with the floor: 6,545, 9.1e-13 (sliver removal's moves
+    honour the floor too, tet/optimize.py, bsmooth.py, flip.insert_star), 6.62).  1e-12 of the diameter is what the relative
     rule allows at 1e-6 of the diameter from the origin, so on boundary edges the
     floor binds only within about 1e-6 of the diameter from the origin, and on
     interior edges (which had no floor) only in such a cascade; elsewhere the mesh is
