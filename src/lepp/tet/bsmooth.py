@@ -56,7 +56,7 @@ from .._jit import njit
 from .geometry import vol6
 from .mesh import INF, OUT, FIRST, CT_SLOTS
 from .improve import tet_measures, orient_proj, normal_axis
-from .optimize import vertex_star, star_near2, star_far
+from .optimize import vertex_star, floor_limits, star_far
 
 NOT_MOVABLE = 0
 ON_FACET = 1
@@ -388,12 +388,7 @@ def smooth_boundary_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, BW, PL, PLOK,
         return 0.0, seed, NOT_MOVABLE
     qmin = min(qfloor, q0)
     vlim = max(vmax, v0) if vmax > 0.0 else np.inf
-    elim = 0.0
-    hlim = 0.0
-    if floor2 > 0.0:
-        e0, h0 = star_near2(P, T, IN, STAR, n, v)
-        elim = min(floor2, e0)
-        hlim = floor2
+    elim, hlim = floor_limits(P, T, IN, STAR, n, v, floor2)
     x0 = P[v, 0]
     y0 = P[v, 1]
     z0 = P[v, 2]

@@ -178,6 +178,17 @@ def star_near2(P, T, IN, STAR, n, v):
 
 
 @njit(refcount=False)
+def floor_limits(P, T, IN, STAR, n, v, floor2):
+    """The resolution floor's limits for moving v (its star STAR[:n]): (shortest squared
+    edge allowed: min(floor2, the shortest now), smallest squared distance allowed to a
+    face opposite v in an inside tetrahedron: floor2); (0, 0), no limit, when floor2 is 0."""
+    if floor2 <= 0.0:
+        return 0.0, 0.0
+    e0, h0 = star_near2(P, T, IN, STAR, n, v)
+    return min(floor2, e0), floor2
+
+
+@njit(refcount=False)
 def star_far(P, T, IN, STAR, n, v, elim, hlim):
     """v where it is now keeps its shortest edge at least sqrt(elim) and its distance to
     the faces opposite it in the inside tetrahedra at least sqrt(hlim) (star_near2;
@@ -259,12 +270,7 @@ def smooth_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, v, n_random, seed, FIX
     start = best
     qmin = min(qfloor, q0)
     vlim = max(vmax, v0) if vmax > 0.0 else np.inf
-    elim = 0.0
-    hlim = 0.0
-    if floor2 > 0.0:
-        e0, h0 = star_near2(P, T, IN, STAR, n, v)
-        elim = min(floor2, e0)
-        hlim = floor2
+    elim, hlim = floor_limits(P, T, IN, STAR, n, v, floor2)
     bx = x0
     by = y0
     bz = z0
