@@ -579,6 +579,17 @@ def _median_length(P, E, m=1 << 18):
     return float(np.median(np.linalg.norm(P[F[:, 1]] - P[F[:, 0]], axis=1)))
 
 
+def _pieces(cum, size):
+    """Consecutive ranges [s, e) of the items whose running totals are cum, each
+    holding about `size` (at least one item)."""
+    s = 0
+    while s < len(cum):
+        done = int(cum[s - 1]) if s else 0
+        e = min(len(cum), max(s + 1, int(np.searchsorted(cum, done + size, side="right"))))
+        yield s, e
+        s = e
+
+
 def _edge_vertices(P, used, pa, pb, u, tol, h0):
     """Check (11)'s vertices on the input edges pa pb (rows, unit directions u): every
     used vertex (indices `used`) in the box of the edge widened by tol and on it
@@ -620,31 +631,21 @@ def _edge_vertices(P, used, pa, pb, u, tol, h0):
     cks = ck[order]
     blo, bhi = np.minimum(pa, pb) - tol, np.maximum(pa, pb) + tol
     ends = np.cumsum(ns)
-    s = 0
-    while s < len(pa):
-        done = int(ends[s - 1]) if s else 0
-        e = min(len(pa), max(s + 1, int(np.searchsorted(ends, done + _SLAB_CHUNK,
-                                                        side="right"))))
+    for s, e in _pieces(ends, _SLAB_CHUNK):
         nse = ns[s:e]
         rep = s + np.repeat(np.arange(e - s), nse)
         sl = s0[rep] + np.arange(len(rep)) - np.repeat(np.cumsum(nse) - nse, nse)
         ei, key = _segment_cells(pa[rep], pb[rep], k[rep], sl, base, dims, h, w)
         ei = rep[ei]
-        s = e
         a_all = np.searchsorted(cks, key, side="left")
         cnt_all = np.searchsorted(cks, key, side="right") - a_all
         # (edge, vertex) pairs in pieces of about _PAIR_CHUNK (whole cells)
         cum = np.cumsum(cnt_all)
-        c = 0
-        while c < len(key):
-            done = int(cum[c - 1]) if c else 0
-            d = min(len(key), max(c + 1, int(np.searchsorted(cum, done + _PAIR_CHUNK,
-                                                             side="right"))))
+        for c, d in _pieces(cum, _PAIR_CHUNK):
             a, cnt = a_all[c:d], cnt_all[c:d]
             si = np.repeat(ei[c:d], cnt)
             vi = used[order[np.repeat(a - (np.cumsum(cnt) - cnt), cnt) +
                             np.arange(int(cnt.sum()))]]
-            c = d
             X = P[vi]
             ok = np.all(X >= blo[si], axis=1) & np.all(X <= bhi[si], axis=1)
             si, vi, X = si[ok], vi[ok], X[ok]
