@@ -121,6 +121,17 @@ def _in_triangles(Q, A, B, C, rel=1e-9, strict=False):
     return out
 
 
+def _edge_cover(G, bk):
+    """The faces G (rows of ids) have every boundary edge (keys bk) once and every other
+    edge twice."""
+    ek = edge_keys(G[:, [0, 1, 1, 2, 2, 0]])
+    uk, cnt = np.unique(ek, return_counts=True)
+    if not np.all(_member(uk, bk)):
+        return False
+    inb = _member(bk, uk)
+    return bool(np.all(cnt[inb] == 1) and np.all(cnt[~inb] == 2))
+
+
 def circumcentres(A, B, C):
     """3D circumcentres of the triangles (A, B, C) ((m, 3) each), in their planes."""
     u = B - A
@@ -579,16 +590,106 @@ class Conformer:
         if len(cand):
             cen = (P[cand[:, 0]] + P[cand[:, 1]] + P[cand[:, 2]]) / 3.0
             cand = cand[self._region_contains(f, self._uv(cen, f), P)]
+        every = cand
         if len(cand):
             cand = self._top_layer(f, cand, V, P)
-        ek = edge_keys(cand[:, [0, 1, 1, 2, 2, 0]])
-        uk, cnt = np.unique(ek, return_counts=True)
         bk = np.unique(edge_keys(sub[bnd])) if bnd.any() else np.zeros(0, np.int64)
-        covered = bool(np.all(_member(uk, bk)))
-        if covered:
-            inb = _member(bk, uk)
-            covered = bool(np.all(cnt[inb] == 1) and np.all(cnt[~inb] == 2))
+        covered = _edge_cover(cand, bk)
+        if not covered and len(every) > len(cand):
+            # several layers (flat tetrahedra): one of them may still tile the facet
+            G = self._front_tiling(f, every, V, sub[bnd], P)
+            if G is not None:
+                return G, True
         return cand, covered
+
+    def _front_tiling(self, f, G, V, bsub, P):
+        """A subset of the faces G (rows of ids, all on facet f) that tiles the facet,
+        found by an advancing front from its boundary subsegments bsub, or None.
+
+        A facet planar only within rounding can carry stacks of flat tetrahedra between
+        several triangulations of (parts of) itself; over a non-convex facet a stack
+        spans its convex hull, so that no single layer (``_top_layer``) follows its
+        boundary.  The front starts with the boundary subsegments, oriented with the
+        facet's region on their left (in the facet's frame), and closes a front edge
+        (a, b) at a time with a face of G on its left (a, b, c counter-clockwise) whose
+        other edges are front edges to close or new edges (not boundary subsegments,
+        not used yet); among several, the one whose c sees ab under the largest angle
+        (no other candidate's third vertex lies inside it).  Accepted when the front
+        closes, every id of V is a vertex of the tiling and the faces' areas sum to the
+        facet's (1e-9 relative): the faces, each counter-clockwise, then form an
+        edge-manifold with the facet's boundary, covering it once."""
+        if len(bsub) == 0 or len(G) == 0:
+            return None
+        U = self._uv(P, f)
+        A, B, C = U[G[:, 0]], U[G[:, 1]], U[G[:, 2]]
+        ar = (B[:, 0] - A[:, 0]) * (C[:, 1] - A[:, 1]) - (B[:, 1] - A[:, 1]) * (C[:, 0] - A[:, 0])
+        G = np.where((ar < 0.0)[:, None], G[:, [0, 2, 1]], G)   # counter-clockwise
+        G = G[ar != 0.0]
+        # boundary subsegments with the region on their left
+        a, b = bsub[:, 0], bsub[:, 1]
+        d = U[b] - U[a]
+        mid, nl = 0.5 * (U[a] + U[b]), 1e-7 * np.column_stack([-d[:, 1], d[:, 0]])
+        inl = self._region_contains(f, mid + nl, P)
+        inr = self._region_contains(f, mid - nl, P)
+        if np.any(inl == inr):
+            return None          # the side of a subsegment not decided
+        bsub = np.where(inl[:, None], bsub, bsub[:, ::-1])
+        Gl = G.tolist()
+        by_edge = {}
+        for i, (x, y, z) in enumerate(Gl):
+            for u, v, w in ((x, y, z), (y, z, x), (z, x, y)):
+                by_edge.setdefault((u, v), []).append((i, w))
+        bset = {(min(u, v), max(u, v)) for u, v in bsub.tolist()}
+        used = set()
+        front = [tuple(e) for e in bsub.tolist()]
+        open_ = set(front)
+        chosen = []
+        head = 0
+        while head < len(front):
+            e = front[head]
+            head += 1
+            if e not in open_:
+                continue
+            x, y = e
+            best, best_cos = -1, 2.0
+            for i, z in by_edge.get(e, ()):
+                ok = True
+                for u, v in ((y, z), (z, x)):
+                    if (u, v) in open_:
+                        continue
+                    k = (min(u, v), max(u, v))
+                    if k in bset or k in used or (v, u) in open_:
+                        ok = False
+                        break
+                if not ok:
+                    continue
+                p, q = U[x] - U[z], U[y] - U[z]
+                cs = float(p @ q) / float(np.sqrt((p @ p) * (q @ q)))
+                if cs < best_cos:
+                    best, best_cos = i, cs
+            if best < 0:
+                return None
+            x, y, z = Gl[best]
+            chosen.append(best)
+            for u, v in ((x, y), (y, z), (z, x)):
+                used.add((min(u, v), max(u, v)))
+                if (u, v) in open_:
+                    open_.discard((u, v))
+                else:
+                    open_.add((v, u))
+                    front.append((v, u))
+        if open_:
+            return None
+        T = np.sort(G[chosen], axis=1)
+        if not np.all(np.isin(V, T)):
+            return None
+        TT = self.plc.triangles[self.tri_of_facet[f]]
+        Up = self._uv(self.plc.points, f)
+        if abs(_area2(U, T).sum() - _area2(Up, TT).sum()) > 1e-9 * _area2(Up, TT).sum():
+            return None
+        if not _edge_cover(T, np.unique(edge_keys(bsub))):
+            return None
+        return T
 
     def _top_layer(self, f, G, V, P):
         """The faces of G not below a flat tetrahedron of facet f (one whose four
