@@ -597,14 +597,14 @@ class Conformer:
         covered = _edge_cover(cand, bk)
         if not covered and len(every) > len(cand):
             # several layers (flat tetrahedra): one of them may still tile the facet
-            G = self._front_tiling(f, every, V, sub[bnd], P)
+            G = self._front_tiling(f, every, V, P)
             if G is not None:
                 return G, True
         return cand, covered
 
-    def _front_tiling(self, f, G, V, bsub, P):
+    def _front_tiling(self, f, G, V, P):
         """A subset of the faces G (rows of ids, all on facet f) that tiles the facet,
-        found by an advancing front from its boundary subsegments bsub, or None.
+        found by an advancing front from its boundary subsegments, or None.
 
         A facet planar only within rounding can carry stacks of flat tetrahedra between
         several triangulations of (parts of) itself; over a non-convex facet a stack
@@ -618,22 +618,35 @@ class Conformer:
         closes, every id of V is a vertex of the tiling and the faces' areas sum to the
         facet's (1e-9 relative): the faces, each counter-clockwise, then form an
         edge-manifold with the facet's boundary, covering it once."""
-        if len(bsub) == 0 or len(G) == 0:
+        if len(G) == 0:
             return None
         U = self._uv(P, f)
         A, B, C = U[G[:, 0]], U[G[:, 1]], U[G[:, 2]]
         ar = (B[:, 0] - A[:, 0]) * (C[:, 1] - A[:, 1]) - (B[:, 1] - A[:, 1]) * (C[:, 0] - A[:, 0])
         G = np.where((ar < 0.0)[:, None], G[:, [0, 2, 1]], G)   # counter-clockwise
         G = G[ar != 0.0]
-        # boundary subsegments with the region on their left
-        a, b = bsub[:, 0], bsub[:, 1]
-        d = U[b] - U[a]
-        mid, nl = 0.5 * (U[a] + U[b]), 1e-7 * np.column_stack([-d[:, 1], d[:, 0]])
-        inl = self._region_contains(f, mid + nl, P)
-        inr = self._region_contains(f, mid - nl, P)
-        if np.any(inl == inr):
-            return None          # the side of a subsegment not decided
-        bsub = np.where(inl[:, None], bsub, bsub[:, ::-1])
+        # boundary subsegments with the region on their left: a chain runs from its
+        # segment's first end to its second, and the region lies on the side of the
+        # third vertex of the facet's PLC triangle on the segment
+        third = {}
+        for x, y, z in self.plc.triangles[self.tri_of_facet[f]].tolist():
+            for u, v, w in ((x, y, z), (y, z, x), (z, x, y)):
+                third[(min(u, v), max(u, v))] = w
+        Up = self._uv(self.plc.points, f)
+        out = []
+        for s in self.facet_segs[f]:
+            if (f, s) not in self.boundary:
+                continue
+            sa, sb = int(self.seg[s, 0]), int(self.seg[s, 1])
+            w = third[(min(sa, sb), max(sa, sb))]
+            d, e = Up[sb] - Up[sa], Up[w] - Up[sa]
+            lft = d[0] * e[1] - d[1] * e[0] > 0.0
+            ch = [v for _, v in self.chains[s]]
+            for u, v in zip(ch[:-1], ch[1:]):
+                out.append((u, v) if lft else (v, u))
+        bsub = np.array(out, np.int64).reshape(-1, 2)
+        if len(bsub) == 0:
+            return None
         Gl = G.tolist()
         by_edge = {}
         for i, (x, y, z) in enumerate(Gl):
@@ -684,7 +697,6 @@ class Conformer:
         if not np.all(np.isin(V, T)):
             return None
         TT = self.plc.triangles[self.tri_of_facet[f]]
-        Up = self._uv(self.plc.points, f)
         if abs(_area2(U, T).sum() - _area2(Up, TT).sum()) > 1e-9 * _area2(Up, TT).sum():
             return None
         if not _edge_cover(T, np.unique(edge_keys(bsub))):

@@ -1,0 +1,46 @@
+"""Boundary recovery of rotated CAD parts (issue 14): a merged flat facet of a rotated
+STL part is planar only within rounding, and the Delaunay tetrahedralization can carry
+stacks of flat tetrahedra over it (several triangulations of its points, the stack
+spanning the facet's convex hull).  Recovery must find the layer of mesh faces that
+tiles the facet (tet/recover.Conformer._front_tiling) instead of inserting circumcentres.
+
+Measured on main f9ec4f2 for stl_block_hole under the rotations below (seeds 5, 6, 8):
+270, 131 and 100 Steiner points (191, 61 and ... on facets) where the part as given
+needs none; with the fix 1, 1 and 2 (interior points against flat tetrahedra), no
+segment or facet point.
+"""
+import numpy as np
+import pytest
+
+import lepp
+from lepp.tet.check import check_plc_tetmesh
+
+import plc3d_shapes as Z
+
+
+def _rotated(kw, seed):
+    R = np.linalg.qr(np.random.default_rng(seed).normal(size=(3, 3)))[0]
+    if np.linalg.det(R) < 0:
+        R[:, 0] = -R[:, 0]
+    kw = dict(kw)
+    kw["vertices"] = np.asarray(kw["vertices"], float) @ R.T + [0.3, -1.7, 2.1]
+    return kw
+
+
+@pytest.mark.parametrize("seed", [5, 6])
+def test_rotated_block_hole_recovers_without_facet_points(seed):
+    kw, vol = Z.stl_block_hole()
+    base = lepp.tetrahedralize(**kw)
+    assert base.complete
+    assert sum(base.report["steiner"].values()) == 0
+    kw = _rotated(kw, seed)
+    m = lepp.tetrahedralize(**kw)
+    assert m.complete, m.report.get("reason")
+    st = m.report["steiner"]
+    # the merged top and bottom faces (52 vertices each, a 48-gon hole) carry flat
+    # stacks: on main they took 61 to 191 circumcentres (and segment splits after them)
+    assert st["facets"] == 0 and st["segments"] == 0, st
+    assert st["interior"] <= 4, st
+    groups = m.report["merged_facets"]["groups"]
+    check_plc_tetmesh(m.points, m.tets, m.neighbors, kw["vertices"], kw["facets"],
+                      volume=vol, delaunay=False, coplanar=groups)
