@@ -648,6 +648,14 @@ class Conformer:
         if len(bsub) == 0:
             return None
         Gl = G.tolist()
+        # faces between two flat tetrahedra (inside a stack) come last
+        TKs, TKo, tets = self.tet_faces
+        k = face_keys(G)
+        i = np.searchsorted(TKs, k)
+        j = np.minimum(i + 1, len(TKs) - 1)
+        t1, k1 = TKo[i] >> 2, TKo[i] & 3
+        t2, k2 = TKo[j] >> 2, TKo[j] & 3
+        inner = np.isin(tets[t1, k1], V) & (TKs[j] == k) & np.isin(tets[t2, k2], V)
         by_edge = {}
         for i, (x, y, z) in enumerate(Gl):
             for u, v, w in ((x, y, z), (y, z, x), (z, x, y)):
@@ -664,7 +672,7 @@ class Conformer:
             if e not in open_:
                 continue
             x, y = e
-            best, best_cos = -1, 2.0
+            best, best_cos = -1, (2, 2.0)
             for i, z in by_edge.get(e, ()):
                 ok = True
                 for u, v in ((y, z), (z, x)):
@@ -674,10 +682,10 @@ class Conformer:
                     if k in bset or k in used or (v, u) in open_:
                         ok = False
                         break
-                if not ok:
+                if not ok or not self._front_free(U, x, y, z, open_):
                     continue
                 p, q = U[x] - U[z], U[y] - U[z]
-                cs = float(p @ q) / float(np.sqrt((p @ p) * (q @ q)))
+                cs = (int(inner[i]), float(p @ q) / float(np.sqrt((p @ p) * (q @ q))))
                 if cs < best_cos:
                     best, best_cos = i, cs
             if best < 0:
@@ -702,6 +710,28 @@ class Conformer:
         if not _edge_cover(T, np.unique(edge_keys(bsub))):
             return None
         return T
+
+    @staticmethod
+    def _front_free(U, x, y, z, open_):
+        """The triangle (x, y, z) (counter-clockwise in U, on the left of the front edge
+        (x, y)) overlaps no face behind the front: no front vertex strictly inside it
+        and none of its edges crosses a front edge."""
+        E = np.array(list(open_), np.int64)
+        A, B = U[E[:, 0]], U[E[:, 1]]
+
+        def orient(p, q, R):
+            return (q[0] - p[0]) * (R[:, 1] - p[1]) - (q[1] - p[1]) * (R[:, 0] - p[0])
+        X, Y, Z = U[x], U[y], U[z]
+        W = np.concatenate([A, B])
+        if np.any((orient(X, Y, W) > 0) & (orient(Y, Z, W) > 0) & (orient(Z, X, W) > 0)):
+            return False
+        for p, q in ((Y, Z), (Z, X)):
+            s1, s2 = orient(p, q, A), orient(p, q, B)
+            s3 = (B[:, 0] - A[:, 0]) * (p[1] - A[:, 1]) - (B[:, 1] - A[:, 1]) * (p[0] - A[:, 0])
+            s4 = (B[:, 0] - A[:, 0]) * (q[1] - A[:, 1]) - (B[:, 1] - A[:, 1]) * (q[0] - A[:, 0])
+            if np.any((s1 * s2 < 0) & (s3 * s4 < 0)):
+                return False
+        return True
 
     def _top_layer(self, f, G, V, P):
         """The faces of G not below a flat tetrahedron of facet f (one whose four
@@ -780,7 +810,19 @@ class Conformer:
             elif self._region_contains(f, self._uv(c[None, :], f), P)[0]:
                 points.append((f, c))
             else:
-                points.append((f, P[tri].mean(axis=0)))
+                # outside the facet: the triangle lies in the small cap of its
+                # circumcircle cut off by a subsegment between it and c, so that one
+                # of its vertices encroaches on that subsegment (Ruppert): split the
+                # subsegments a vertex of it encroaches on; the centroid when none
+                L2 = ((SB - SA) ** 2).sum(1)
+                X = P[tri]
+                dv = ((X[:, None, :] - SA[None]) * (X[:, None, :] - SB[None])).sum(2)
+                enc = np.flatnonzero(np.any(dv < -1e-12 * L2[None], axis=0))
+                if len(enc):
+                    for j in enc.tolist():
+                        splits.add(sub_pos[j])
+                else:
+                    points.append((f, X.mean(axis=0)))
         return None
 
     def _sub_index(self, f):
