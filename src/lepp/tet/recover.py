@@ -25,7 +25,7 @@ and inserts a batch of points:
    facet's mesh faces get their circumcentre inserted (computed in 3D, on the plane of
    the triangle; the dropped coordinate is copied exactly on an axis-aligned facet),
    unless it lies in the closed diametral ball of one of the facet's subsegments, which
-   is then split instead (Ruppert's rule).
+   is then split instead (Ruppert's rule; see below for one outside the facet).
 3. Carving (:func:`carve`): tetrahedra are flooded across faces that are not subfaces,
    from the hull (the exterior) and from the hole seeds; region seeds give attributes.
 4. Flat tetrahedra (:func:`carve_flat`, once every facet is recovered).  A tetrahedron
@@ -43,8 +43,15 @@ A facet found covered keeps its faces (``cache``) while it gets no new point and
 all stay in the mesh, so later rounds skip it.  A facet planar only within the
 validation's tolerance (rotated input, or Steiner points rounded off its plane) can
 carry flat tetrahedra (all four vertices on it) between two triangulations of itself:
-the faces below such a tetrahedron are not counted (``_top_layer``), and the facet is
-also accepted when all its CDT triangles are mesh faces (they become its subfaces).
+the faces below such a tetrahedron are not counted (``_top_layer``).  Over a non-convex
+facet such a stack spans the facet's convex hull (a rotated CAD face with a round hole:
+on main 12,955 Steiner points for a rotated 1,120-facet bracket that needs 17 as given),
+so no single envelope of it follows the facet's boundary; then an advancing front from
+the boundary subsegments picks one layer of the mesh faces that tiles the facet
+(``_front_tiling``: checked edge-manifold, every point of the facet used, area equal).
+The facet is also accepted when all its CDT triangles are mesh faces (they become its
+subfaces).  A circumcentre outside its facet splits the subsegments its triangle's
+vertices encroach on (Ruppert), the centroid only when there are none.
 
 Budgets: at most ``max_steiner`` points and MAX_ROUNDS rounds; a round that would exceed
 the budget, or that adds no vertex, stops with ``complete = False`` and the missing
