@@ -13,7 +13,7 @@ segment or facet point.
 The bracket: bench_tet_ensemble.py's copies of stl_bracket (281 merged facets; as given
 17 segment points, no facet point).  On main copy 0 took 12,955 points (over 160 s) and
 copies 3 and 4 raised InputError; with the fix copies 0 to 4 take 17, 22, 22, 17 and
-148.  Copy 3 runs here with a budget of 600 Steiner points (main: incomplete).
+21.  Copy 3 runs here with a budget of 600 Steiner points (main: incomplete).
 """
 import os
 import sys

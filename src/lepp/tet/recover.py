@@ -25,7 +25,7 @@ and inserts a batch of points:
    facet's mesh faces get their circumcentre inserted (computed in 3D, on the plane of
    the triangle; the dropped coordinate is copied exactly on an axis-aligned facet),
    unless it lies in the closed diametral ball of one of the facet's subsegments, which
-   is then split instead (Ruppert's rule; see below for one outside the facet).
+   is then split instead (Ruppert's rule).
 3. Carving (:func:`carve`): tetrahedra are flooded across faces that are not subfaces,
    from the hull (the exterior) and from the hole seeds; region seeds give attributes.
 4. Flat tetrahedra (:func:`carve_flat`, once every facet is recovered).  A tetrahedron
@@ -50,8 +50,7 @@ so no single envelope of it follows the facet's boundary; then an advancing fron
 the boundary subsegments picks one layer of the mesh faces that tiles the facet
 (``_front_tiling``: checked edge-manifold, every point of the facet used, area equal).
 The facet is also accepted when all its CDT triangles are mesh faces (they become its
-subfaces).  A circumcentre outside its facet splits the subsegments its triangle's
-vertices encroach on (Ruppert), the centroid only when there are none.
+subfaces).
 
 Budgets: at most ``max_steiner`` points and MAX_ROUNDS rounds; a round that would exceed
 the budget, or that adds no vertex, stops with ``complete = False`` and the missing
@@ -817,19 +816,7 @@ class Conformer:
             elif self._region_contains(f, self._uv(c[None, :], f), P)[0]:
                 points.append((f, c))
             else:
-                # outside the facet: the triangle lies in the small cap of its
-                # circumcircle cut off by a subsegment between it and c, so that one
-                # of its vertices encroaches on that subsegment (Ruppert): split the
-                # subsegments a vertex of it encroaches on; the centroid when none
-                L2 = ((SB - SA) ** 2).sum(1)
-                X = P[tri]
-                dv = ((X[:, None, :] - SA[None]) * (X[:, None, :] - SB[None])).sum(2)
-                enc = np.flatnonzero(np.any(dv < -1e-12 * L2[None], axis=0))
-                if len(enc):
-                    for j in enc.tolist():
-                        splits.add(sub_pos[j])
-                else:
-                    points.append((f, X.mean(axis=0)))
+                points.append((f, P[tri].mean(axis=0)))
         return None
 
     def _sub_index(self, f):
