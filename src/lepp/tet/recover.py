@@ -619,8 +619,10 @@ class Conformer:
         facet's region on their left (in the facet's frame), and closes a front edge
         (a, b) at a time with a face of G on its left (a, b, c counter-clockwise) whose
         other edges are front edges to close or new edges (not boundary subsegments,
-        not used yet); among several, the one whose c sees ab under the largest angle
-        (no other candidate's third vertex lies inside it).  Accepted when the front
+        not used yet) and which overlaps no face behind the front (``_front_free``);
+        among several, faces on an envelope of the stack (not between two flat
+        tetrahedra) first, then the one whose c sees ab under the largest angle (no
+        other candidate's third vertex lies inside it).  Accepted when the front
         closes, every id of V is a vertex of the tiling and the faces' areas sum to the
         facet's (1e-9 relative): the faces, each counter-clockwise, then form an
         edge-manifold with the facet's boundary, covering it once."""
