@@ -43,8 +43,14 @@ A facet found covered keeps its faces (``cache``) while it gets no new point and
 all stay in the mesh, so later rounds skip it.  A facet planar only within the
 validation's tolerance (rotated input, or Steiner points rounded off its plane) can
 carry flat tetrahedra (all four vertices on it) between two triangulations of itself:
-the faces below such a tetrahedron are not counted (``_top_layer``), and the facet is
-also accepted when all its CDT triangles are mesh faces (they become its subfaces).
+the faces below such a tetrahedron are not counted (``_top_layer``).  Over a non-convex
+facet such a stack spans the facet's convex hull (a rotated CAD face with a round hole:
+on main 12,955 Steiner points for a rotated 1,120-facet bracket that needs 17 as given),
+so no single envelope of it follows the facet's boundary; then an advancing front from
+the boundary subsegments picks one layer of the mesh faces that tiles the facet
+(``_front_tiling``: checked edge-manifold, every point of the facet used, area equal).
+The facet is also accepted when all its CDT triangles are mesh faces (they become its
+subfaces).
 
 Budgets: at most ``max_steiner`` points and MAX_ROUNDS rounds; a round that would exceed
 the budget, or that adds no vertex, stops with ``complete = False`` and the missing
@@ -119,6 +125,17 @@ def _in_triangles(Q, A, B, C, rel=1e-9, strict=False):
             neg = (d1 <= m) & (d2 <= m) & (d3 <= m)
         out[s:s + step] = np.any(pos | neg, axis=1)
     return out
+
+
+def _edge_cover(G, bk):
+    """The faces G (rows of ids) have every boundary edge (keys bk) once and every other
+    edge twice."""
+    ek = edge_keys(G[:, [0, 1, 1, 2, 2, 0]])
+    uk, cnt = np.unique(ek, return_counts=True)
+    if not np.all(_member(uk, bk)):
+        return False
+    inb = _member(bk, uk)
+    return bool(np.all(cnt[inb] == 1) and np.all(cnt[~inb] == 2))
 
 
 def circumcentres(A, B, C):
@@ -579,16 +596,150 @@ class Conformer:
         if len(cand):
             cen = (P[cand[:, 0]] + P[cand[:, 1]] + P[cand[:, 2]]) / 3.0
             cand = cand[self._region_contains(f, self._uv(cen, f), P)]
+        every = cand
         if len(cand):
             cand = self._top_layer(f, cand, V, P)
-        ek = edge_keys(cand[:, [0, 1, 1, 2, 2, 0]])
-        uk, cnt = np.unique(ek, return_counts=True)
         bk = np.unique(edge_keys(sub[bnd])) if bnd.any() else np.zeros(0, np.int64)
-        covered = bool(np.all(_member(uk, bk)))
-        if covered:
-            inb = _member(bk, uk)
-            covered = bool(np.all(cnt[inb] == 1) and np.all(cnt[~inb] == 2))
+        covered = _edge_cover(cand, bk)
+        if not covered and len(every) > len(cand):
+            # several layers (flat tetrahedra): one of them may still tile the facet
+            G = self._front_tiling(f, every, V, P)
+            if G is not None:
+                return G, True
         return cand, covered
+
+    def _front_tiling(self, f, G, V, P):
+        """A subset of the faces G (rows of ids, all on facet f) that tiles the facet,
+        found by an advancing front from its boundary subsegments, or None.
+
+        A facet planar only within rounding can carry stacks of flat tetrahedra between
+        several triangulations of (parts of) itself; over a non-convex facet a stack
+        spans its convex hull, so that no single layer (``_top_layer``) follows its
+        boundary.  The front starts with the boundary subsegments, oriented with the
+        facet's region on their left (in the facet's frame), and closes a front edge
+        (a, b) at a time with a face of G on its left (a, b, c counter-clockwise) whose
+        other edges are front edges to close or new edges (not boundary subsegments,
+        not used yet) and which overlaps no face behind the front (``_front_free``);
+        among several, faces on an envelope of the stack (not between two flat
+        tetrahedra) first, then the one whose c sees ab under the largest angle (no
+        other candidate's third vertex lies inside it).  Accepted when the front
+        closes, every id of V is a vertex of the tiling and the faces' areas sum to the
+        facet's (1e-9 relative): the faces, each counter-clockwise, then form an
+        edge-manifold with the facet's boundary, covering it once."""
+        if len(G) == 0:
+            return None
+        U = self._uv(P, f)
+        A, B, C = U[G[:, 0]], U[G[:, 1]], U[G[:, 2]]
+        ar = (B[:, 0] - A[:, 0]) * (C[:, 1] - A[:, 1]) - (B[:, 1] - A[:, 1]) * (C[:, 0] - A[:, 0])
+        G = np.where((ar < 0.0)[:, None], G[:, [0, 2, 1]], G)   # counter-clockwise
+        G = G[ar != 0.0]
+        # boundary subsegments with the region on their left: a chain runs from its
+        # segment's first end to its second, and the region lies on the side of the
+        # third vertex of the facet's PLC triangle on the segment
+        third = {}
+        for x, y, z in self.plc.triangles[self.tri_of_facet[f]].tolist():
+            for u, v, w in ((x, y, z), (y, z, x), (z, x, y)):
+                third[(min(u, v), max(u, v))] = w
+        Up = self._uv(self.plc.points, f)
+        out = []
+        for s in self.facet_segs[f]:
+            if (f, s) not in self.boundary:
+                continue
+            sa, sb = int(self.seg[s, 0]), int(self.seg[s, 1])
+            w = third[(min(sa, sb), max(sa, sb))]
+            d, e = Up[sb] - Up[sa], Up[w] - Up[sa]
+            lft = d[0] * e[1] - d[1] * e[0] > 0.0
+            ch = [v for _, v in self.chains[s]]
+            for u, v in zip(ch[:-1], ch[1:]):
+                out.append((u, v) if lft else (v, u))
+        bsub = np.array(out, np.int64).reshape(-1, 2)
+        if len(bsub) == 0:
+            return None
+        Gl = G.tolist()
+        # faces between two flat tetrahedra (inside a stack) come last
+        TKs, TKo, tets = self.tet_faces
+        k = face_keys(G)
+        i = np.searchsorted(TKs, k)
+        j = np.minimum(i + 1, len(TKs) - 1)
+        t1, k1 = TKo[i] >> 2, TKo[i] & 3
+        t2, k2 = TKo[j] >> 2, TKo[j] & 3
+        inner = np.isin(tets[t1, k1], V) & (TKs[j] == k) & np.isin(tets[t2, k2], V)
+        by_edge = {}
+        for i, (x, y, z) in enumerate(Gl):
+            for u, v, w in ((x, y, z), (y, z, x), (z, x, y)):
+                by_edge.setdefault((u, v), []).append((i, w))
+        bset = {(min(u, v), max(u, v)) for u, v in bsub.tolist()}
+        used = set()
+        front = [tuple(e) for e in bsub.tolist()]
+        open_ = set(front)
+        chosen = []
+        head = 0
+        while head < len(front):
+            e = front[head]
+            head += 1
+            if e not in open_:
+                continue
+            x, y = e
+            best, best_cos = -1, (2, 2.0)
+            for i, z in by_edge.get(e, ()):
+                ok = True
+                for u, v in ((y, z), (z, x)):
+                    if (u, v) in open_:
+                        continue
+                    k = (min(u, v), max(u, v))
+                    if k in bset or k in used or (v, u) in open_:
+                        ok = False
+                        break
+                if not ok or not self._front_free(U, x, y, z, open_):
+                    continue
+                p, q = U[x] - U[z], U[y] - U[z]
+                cs = (int(inner[i]), float(p @ q) / float(np.sqrt((p @ p) * (q @ q))))
+                if cs < best_cos:
+                    best, best_cos = i, cs
+            if best < 0:
+                return None
+            x, y, z = Gl[best]
+            chosen.append(best)
+            for u, v in ((x, y), (y, z), (z, x)):
+                used.add((min(u, v), max(u, v)))
+                if (u, v) in open_:
+                    open_.discard((u, v))
+                else:
+                    open_.add((v, u))
+                    front.append((v, u))
+        if open_:
+            return None
+        T = np.sort(G[chosen], axis=1)
+        if not np.all(np.isin(V, T)):
+            return None
+        TT = self.plc.triangles[self.tri_of_facet[f]]
+        if abs(_area2(U, T).sum() - _area2(Up, TT).sum()) > 1e-9 * _area2(Up, TT).sum():
+            return None
+        if not _edge_cover(T, np.unique(edge_keys(bsub))):
+            return None
+        return T
+
+    @staticmethod
+    def _front_free(U, x, y, z, open_):
+        """The triangle (x, y, z) (counter-clockwise in U, on the left of the front edge
+        (x, y)) overlaps no face behind the front: no front vertex strictly inside it
+        and none of its edges crosses a front edge."""
+        E = np.array(list(open_), np.int64)
+        A, B = U[E[:, 0]], U[E[:, 1]]
+
+        def orient(p, q, R):
+            return (q[0] - p[0]) * (R[:, 1] - p[1]) - (q[1] - p[1]) * (R[:, 0] - p[0])
+        X, Y, Z = U[x], U[y], U[z]
+        W = np.concatenate([A, B])
+        if np.any((orient(X, Y, W) > 0) & (orient(Y, Z, W) > 0) & (orient(Z, X, W) > 0)):
+            return False
+        for p, q in ((Y, Z), (Z, X)):
+            s1, s2 = orient(p, q, A), orient(p, q, B)
+            s3 = (B[:, 0] - A[:, 0]) * (p[1] - A[:, 1]) - (B[:, 1] - A[:, 1]) * (p[0] - A[:, 0])
+            s4 = (B[:, 0] - A[:, 0]) * (q[1] - A[:, 1]) - (B[:, 1] - A[:, 1]) * (q[0] - A[:, 0])
+            if np.any((s1 * s2 < 0) & (s3 * s4 < 0)):
+                return False
+        return True
 
     def _top_layer(self, f, G, V, P):
         """The faces of G not below a flat tetrahedron of facet f (one whose four
