@@ -45,7 +45,8 @@ validation's tolerance (rotated input, or Steiner points rounded off its plane) 
 carry flat tetrahedra (all four vertices on it) between two triangulations of itself:
 the faces below such a tetrahedron are not counted (``_top_layer``).  Over a non-convex
 facet such a stack spans the facet's convex hull (a rotated CAD face with a round hole:
-on main 12,955 Steiner points for a rotated 1,120-facet bracket that needs 17 as given),
+before this rule, 12,955 Steiner points for a rotated 1,120-facet bracket that needs 17
+as given),
 so no single envelope of it follows the facet's boundary; then an advancing front from
 the boundary subsegments picks one layer of the mesh faces that tiles the facet
 (``_front_tiling``: checked edge-manifold, every point of the facet used, area equal).
