@@ -46,10 +46,10 @@ carry flat tetrahedra (all four vertices on it) between two triangulations of it
 the faces below such a tetrahedron are not counted (``_top_layer``).  Over a non-convex
 facet such a stack spans the facet's convex hull (a rotated CAD face with a round hole:
 before this rule, 12,955 Steiner points for a rotated 1,120-facet bracket that needs 17
-as given),
-so no single envelope of it follows the facet's boundary; then an advancing front from
-the boundary subsegments picks one layer of the mesh faces that tiles the facet
-(``_front_tiling``: checked edge-manifold, every point of the facet used, area equal).
+as given), so no single envelope of it follows the facet's boundary; then an advancing
+front from the boundary subsegments picks one layer of the mesh faces that tiles the
+facet (``_front_tiling``: checked edge-manifold, every point of the facet used, area
+equal).
 The facet is also accepted when all its CDT triangles are mesh faces (they become its
 subfaces).
 
