@@ -26,7 +26,10 @@ spheroid62 through check_tetmesh (delaunay=False, convex=False: points added on 
 triangle are off its plane by rounding, and the exact convexity test fails already on
 the input as given).  A run that raises InputError (boundary recovery out of Steiner
 points) is recorded as raised, without a mesh.  Per input one line: copies complete / N,
-smallest dihedral median / min / max, vertices and seconds medians, medians of
+smallest dihedral median / min / max (over every tetrahedron, then over those the input
+does not exempt: report["improvement"]["min_dihedral"]["not_exempt"]; exempt: below
+min_dihedral at an input edge of a smaller dihedral angle; with the median of the copies'
+exempt tetrahedra), vertices and seconds medians, medians of
 report["improvement"]'s failed_insertions, redirections_exhausted and given_up_why (by
 reason), copies with the vertex budget hit, checker failures (runs raised); then an
 "all" line.  Run in one process; a warm numba cache is assumed (else the first copy compiles).
@@ -149,7 +152,8 @@ def run_copy(name, kw, vol, factor, min_dihedral=15.0, merge=None, divisor=VOLUM
     except lepp.InputError as e:
         # e.g. boundary recovery out of Steiner points: no mesh (counted as "raised")
         return dict(name=name, complete=False, min_dihedral=float("nan"), q_min=float("nan"),
-                    vertices=0, tets=0, seconds=time.perf_counter() - t0, check="-",
+                    min_dihedral_not_exempt=float("nan"), exempt_tets=0, vertices=0, tets=0,
+                    seconds=time.perf_counter() - t0, check="-",
                     failed_insertions=0, redirections_exhausted=0,
                     given_up_why={k: 0 for k in GIVE_UP}, still_bad=0, budget_hit=False,
                     reason="raised InputError: " + str(e)[:300], raised=True)
@@ -173,7 +177,15 @@ def run_copy(name, kw, vol, factor, min_dihedral=15.0, merge=None, divisor=VOLUM
         md = q = float("nan")
     imp = m.report.get("improvement") or {}
     gu = imp.get("given_up_why") or {}
+    # the smallest angle among the tetrahedra the input does not exempt (refine3d
+    # _smallest_dihedrals); without exempt ones it is md.  The report's figure is the
+    # improvement's mesh: when conformity was lost the mesh returned is another
+    nx = (imp.get("min_dihedral") or {}).get("not_exempt", md)
+    n_ex = int((m.report.get("exempt") or {}).get("tets", 0))
+    if m.report.get("returned") == "recovered" or not n_ex:
+        nx = md
     return dict(name=name, complete=bool(m.complete), min_dihedral=md, q_min=q,
+                min_dihedral_not_exempt=float(nx), exempt_tets=n_ex,
                 vertices=int(len(m.points)), tets=int(len(m.tets)), seconds=dt, check=chk,
                 failed_insertions=int(imp.get("failed_insertions", 0)),
                 redirections_exhausted=int(imp.get("redirections_exhausted", 0)),
@@ -205,10 +217,15 @@ def summarize(recs):
     (no mesh) count in runs and raised only."""
     ok = [r for r in recs if not r.get("raised")] or [dict(recs[0], min_dihedral=np.nan)]
     md = np.array([r["min_dihedral"] for r in ok], float)
+    nx = np.array([r.get("min_dihedral_not_exempt", r["min_dihedral"]) for r in ok], float)
     med = lambda key: float(np.median([r[key] for r in ok]))   # noqa: E731
     return dict(runs=len(recs), complete=sum(r["complete"] for r in recs),
                 min_dihedral_median=float(np.median(md)), min_dihedral_min=float(md.min()),
-                min_dihedral_max=float(md.max()), vertices_median=med("vertices"),
+                min_dihedral_max=float(md.max()),
+                not_exempt_median=float(np.median(nx)), not_exempt_min=float(nx.min()),
+                not_exempt_max=float(nx.max()),
+                exempt_tets_median=float(np.median([r.get("exempt_tets", 0) for r in ok])),
+                vertices_median=med("vertices"),
                 seconds_median=float(np.median([r["seconds"] for r in recs])),
                 seconds_total=float(sum(r["seconds"] for r in recs)),
                 failed_insertions_median=med("failed_insertions"),
@@ -220,16 +237,19 @@ def summarize(recs):
                 raised=sum(bool(r.get("raised")) for r in recs))
 
 
-HEADER = ("| input | complete | min dihedral med / min / max | verts med | s med | "
+HEADER = ("| input | complete | min dihedral med / min / max | not exempt: min dihedral "
+          "med / min / max (exempt tets med) | verts med | s med | "
           "failed ins. med | redir. exh. med | given up med (tries/failed/stalled/budget/"
-          "resolution) | budget hit | check fail (raised) |\n" + "|---" * 10 + "|")
+          "resolution) | budget hit | check fail (raised) |\n" + "|---" * 11 + "|")
 
 
 def row(name, s):
     g = "/".join(f"{s['given_up_why_median'][k]:g}" for k in GIVE_UP)
     verts = f"{s['vertices_median']:,.0f}" if name != "all" else "-"
     return (f"| {name} | {s['complete']}/{s['runs']} | {s['min_dihedral_median']:.2f} / "
-            f"{s['min_dihedral_min']:.2f} / {s['min_dihedral_max']:.2f} | {verts} | "
+            f"{s['min_dihedral_min']:.2f} / {s['min_dihedral_max']:.2f} | "
+            f"{s['not_exempt_median']:.2f} / {s['not_exempt_min']:.2f} / "
+            f"{s['not_exempt_max']:.2f} ({s['exempt_tets_median']:g}) | {verts} | "
             f"{s['seconds_median']:.1f} | {s['failed_insertions_median']:g} | "
             f"{s['redirections_exhausted_median']:g} | {g} | {s['budget_hit']} | "
             f"{s['check_failures']}" + (f" ({s['raised']} raised)" if s["raised"] else "") + " |")
@@ -269,7 +289,8 @@ def main(argv=None):
 
     def show(r):
         if a.verbose:
-            print(f"  {r['name']} copy {r['copy']}: min_dih {r['min_dihedral']:.2f} complete "
+            print(f"  {r['name']} copy {r['copy']}: min_dih {r['min_dihedral']:.2f} not exempt "
+                  f"{r['min_dihedral_not_exempt']:.2f} ({r['exempt_tets']} exempt) complete "
                   f"{r['complete']} verts {r['vertices']} {r['seconds']:.1f}s failed "
                   f"{r['failed_insertions']} redir {r['redirections_exhausted']} given_up "
                   f"{r['given_up_why']} still_bad {r['still_bad']} check {r['check'][:60]} "

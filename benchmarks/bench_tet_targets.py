@@ -6,8 +6,11 @@ PLCs of tests/plc3d_shapes.py (stl_block_hole: an STL-like CAD part of 208 trian
 facets; stl_bracket: an L-bracket of 1,120, two round holes of 128 sides, a fillet of
 thin strips) with max_volume = volume / 3000, a triangulated spheroid of
 2,400 facets, a torus of 2,400 facets, and the paper's 62-point spheroid (its hull);
-each result through the independent PLC checker (tet/check.py, delaunay=False; the
-coplanar facets lepp merged, report["merged_facets"], checked as one facet each).
+min_dih over every tetrahedron and not_exempt over those the input does not exempt
+(report["exempt"]["tets"] of them: below min_dihedral at an input edge of a smaller
+dihedral angle); each result through the independent PLC checker (tet/check.py,
+delaunay=False; the coplanar facets lepp merged, report["merged_facets"], checked as one
+facet each).
 --no-merge: every facet as given (merge_coplanar=False, TetGen's -M).
 Single runs; the first includes numba compilation.
 """
@@ -64,7 +67,13 @@ def main():
             md, q = s["min_dihedral"], s["q_min"]
         else:
             md = q = float("nan")
-        print(f"{name:16s} tets {len(m.tets):7d} verts {len(m.points):6d} min_dih {md:6.2f} q_min {q:.4f} "
+        # the smallest dihedral angle among the tetrahedra the input does not exempt
+        # (report["improvement"]["min_dihedral"]; exempt: report["exempt"]["tets"])
+        n_ex = int(m.report.get("exempt", {}).get("tets", 0))
+        nx = m.report.get("improvement", {}).get("min_dihedral", {}).get("not_exempt", md) \
+            if n_ex and m.report.get("returned") != "recovered" else md
+        print(f"{name:16s} tets {len(m.tets):7d} verts {len(m.points):6d} min_dih {md:6.2f} "
+              f"not_exempt {nx:6.2f} ({n_ex} exempt) q_min {q:.4f} "
               f"complete {m.complete} check {chk} {dt:.2f}s reason {m.report.get('reason', '')!s:.80}", flush=True)
 
 

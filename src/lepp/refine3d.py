@@ -300,7 +300,9 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     protected {"corners": protected corners, "skipped": bad tetrahedra not taken as
     targets there, each time one was queued}, budget_hit, unforced / failed
     insertions, refused (the refused first attempts of insertions, {kind: {reason:
-    count}}: _refusals), still_bad, the quality after
+    count}}: _refusals), still_bad, min_dihedral {"all", "not_exempt"}: the smallest
+    dihedral angle of the result, overall and among the tetrahedra small_angles does
+    not exempt (_smallest_dihedrals), the quality after
     the improvement and, with optimize, before and after sliver removal.  With trace:
     arrays vertices, tetrahedra, q_min, min_dihedral, max_dihedral, q_classes and
     dihedral_classes (counts per class, edges Q_EDGES and D_EDGES), phase.
@@ -384,6 +386,7 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
         imp.bar.close()
     report["time_optimize"] = time.perf_counter() - t2
     n_bad, n_keep, n_input = imp.count_bad()
+    report["min_dihedral"] = _smallest_dihedrals(imp)
     # the queue and the work arrays are no longer needed: freed before the result is
     # built, and the rest of the engine after it
     imp.heap = None
@@ -409,6 +412,37 @@ def improve_tets(points, tets, inside=None, subfaces=None, subface_facets=None,
     return TetMesh(points=pts, tets=T, neighbors=nbr, faces=faces,
                    face_markers=np.asarray(fm, np.int32), complete=complete,
                    report=report, trace=imp.trace_arrays() if trace else None)
+
+
+def _smallest_dihedrals(imp):
+    """report["min_dihedral"] of the final mesh (degrees): {"all": the smallest
+    dihedral angle of the inside tetrahedra, "not_exempt": the smallest of those the
+    input does not exempt (_Improver._input_exempt: with min_dihedral, below it at an
+    edge touching an input edge of a dihedral angle below it; report["exempt"]
+    ["input_angle_tets"] counts them)}.  The two differ only where such tetrahedra
+    hold the smallest angle (bumpy_sphere's input dihedral angles down to 8.5 degrees);
+    a ranking by "all" alone mixes what the input forbids with what the mesher left.
+    NaN for no tetrahedra (not_exempt: also when every one is exempt)."""
+    eng = imp.eng
+    ns = int(eng.CT[CT_SLOTS])
+    out = np.zeros(4 + len(Q_EDGES) + 1 + len(D_EDGES) + 1)
+    K.scan_quality(eng.S.P, eng.S.T, eng.B.IN, eng.S.ALIVE, ns, Q_EDGES, D_EDGES, out)
+    smallest = float(out[1]) if out[3] > 0 else float("nan")
+    res = {"all": smallest, "not_exempt": smallest}
+    d = imp.crit["min_dih"]
+    if imp.exempt_geom is None or d <= 0 or not out[3] > 0:
+        return res
+    slots = np.flatnonzero((eng.S.ALIVE[:ns] == 1) & (eng.B.IN[:ns] != 0)).astype(np.int32)
+    key = np.zeros(len(slots))
+    K.badness(eng.S.P, eng.S.T, eng.B.IN, slots, len(slots), 0.0, d, 0.0, 0.0, key)
+    low = slots[key >= 0]
+    ex = low[imp._input_exempt(low)] if len(low) else low
+    if len(ex):
+        alive = eng.S.ALIVE.copy()
+        alive[ex] = 0
+        K.scan_quality(eng.S.P, eng.S.T, eng.B.IN, alive, ns, Q_EDGES, D_EDGES, out)
+        res["not_exempt"] = float(out[1]) if out[3] > 0 else float("nan")
+    return res
 
 
 def resolution_floor(X):
