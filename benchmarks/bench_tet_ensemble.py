@@ -2,7 +2,7 @@
 
     python benchmarks/bench_tet_ensemble.py [--inputs a,b] [--n 5] [--seed 0] [--quick]
         [--min-dihedral 15] [--no-merge] [--no-rotate] [--volume-divisor 3000]
-        [--copy K] [--base] [--verbose] [--json OUT]
+        [--copy K] [--base] [--verbose [--worst K]] [--json OUT]
 
 A single run of one input is not robust: a change of about 1e-15 in one subface
 circumcentre can move a row of bench_tet_targets.py from 18 degrees to 0.14.  Here each
@@ -32,7 +32,9 @@ min_dihedral at an input edge of a smaller dihedral angle; with the median of th
 exempt tetrahedra), vertices and seconds medians, medians of
 report["improvement"]'s failed_insertions, redirections_exhausted and given_up_why (by
 reason), copies with the vertex budget hit, checker failures (runs raised); then an
-"all" line.  Run in one process; a warm numba cache is assumed (else the first copy compiles).
+"all" line.  --worst K (with --verbose): after each copy's line its K worst
+tetrahedra, with the origin and place of their vertices (worst_tets).  Run in one
+process; a warm numba cache is assumed (else the first copy compiles).
 """
 import argparse
 import json
@@ -140,8 +142,10 @@ def perturb(kw, vol, rng, rotate=True):
     return out, (None if vol is None else vol * s ** 3), info
 
 
-def run_copy(name, kw, vol, factor, min_dihedral=15.0, merge=None, divisor=VOLUME_DIVISOR):
-    """One tetrahedralize call and its check; a dict of plain numbers and strings."""
+def run_copy(name, kw, vol, factor, min_dihedral=15.0, merge=None, divisor=VOLUME_DIVISOR,
+             worst=0):
+    """One tetrahedralize call and its check; a dict of plain numbers and strings (with
+    worst > 0 also "worst": worst_tets of the mesh)."""
     t0 = time.perf_counter()
     try:
         if vol is None:
@@ -156,7 +160,7 @@ def run_copy(name, kw, vol, factor, min_dihedral=15.0, merge=None, divisor=VOLUM
                     seconds=time.perf_counter() - t0, check="-",
                     failed_insertions=0, redirections_exhausted=0,
                     given_up_why={k: 0 for k in GIVE_UP}, still_bad=0, budget_hit=False,
-                    reason="raised InputError: " + str(e)[:300], raised=True)
+                    reason="raised InputError: " + str(e)[:300], raised=True, worst=[])
     dt = time.perf_counter() - t0
     try:
         if vol is None:
@@ -192,17 +196,89 @@ def run_copy(name, kw, vol, factor, min_dihedral=15.0, merge=None, divisor=VOLUM
                 given_up_why={k: int(gu.get(k, 0)) for k in GIVE_UP},
                 still_bad=int(imp.get("still_bad", 0)),
                 budget_hit=bool(imp.get("budget_hit", False)),
-                reason=str(m.report.get("reason", "") or ""), raised=False)
+                reason=str(m.report.get("reason", "") or ""), raised=False,
+                worst=worst_tets(m, worst) if worst > 0 else [])
+
+
+def worst_tets(m, k=5):
+    """The k tetrahedra of smallest dihedral angle of a tetrahedralize result, worst
+    first, each a dict of plain values: min_dihedral (degrees) and the edge holding it
+    (output vertex ids, length), shortest and longest edge, volume; per vertex its
+    origin -- "input", "recovery" (boundary recovery's Steiner points), "improvement"
+    (LEPP insertion, its boundary splits and volume fallbacks) or "sliver" (sliver
+    removal's new vertices, the last report["improvement"]["optimize"]["inserted"]) --
+    and place: "interior", "facet", "edge" (on faces of two input facets) or "corner"
+    (three or more); "facets": the input facets of its boundary faces (a merged facet
+    named by its smallest member, report["face_facets"]); "recovered_subfaces": those of
+    its boundary faces whose three vertices are input or recovery points (a subface of
+    boundary recovery the improvement never split)."""
+    from lepp.quality import dihedral_angles, tet_volumes, _TE
+    P, T = m.points, np.asarray(m.tets, np.int64)
+    if not len(T):
+        return []
+    rep = m.report
+    n_in = int(rep.get("n_input", 0))
+    imp = rep.get("improvement") or {}
+    st = rep.get("steiner") or {}
+    if rep.get("returned") == "recovered" or not imp:
+        n_rec = len(P) if st else n_in
+        n_sliver = 0
+    else:
+        added = sum(int(imp.get(x, 0)) for x in ("interior_points", "facet_points",
+                                                  "segment_points"))
+        n_rec = n_in + max(0, sum(int(v) for v in st.values()) - added)
+        n_sliver = int((imp.get("optimize") or {}).get("inserted", 0))
+    faces = np.asarray(m.faces, np.int64).reshape(-1, 3)
+    ff = np.asarray(rep.get("face_facets", np.zeros(len(faces))), np.int64)
+    vf = {}
+    for f, j in zip(faces.tolist(), ff.tolist()):
+        for v in f:
+            vf.setdefault(v, set()).add(j)
+    face_of = {tuple(sorted(f)): j for f, j in zip(faces.tolist(), ff.tolist())}
+    D = dihedral_angles(P, T)
+    md = D.min(axis=1)
+    vols = tet_volumes(P, T)
+    out = []
+    for i in np.argsort(md, kind="stable")[:k].tolist():
+        t = T[i]
+        e = int(np.argmin(D[i]))
+        a, b = (int(x) for x in t[_TE[e]])
+        L = np.linalg.norm(P[t[_TE[:, 0]]] - P[t[_TE[:, 1]]], axis=1)
+        verts = []
+        for v in t.tolist():
+            origin = ("input" if v < n_in else "recovery" if v < n_rec else
+                      "sliver" if v >= len(P) - n_sliver else "improvement")
+            nf = len(vf.get(v, ()))
+            place = ("interior", "facet", "edge")[nf] if nf < 3 else "corner"
+            verts.append(dict(vertex=v, origin=origin, place=place))
+        bf = [face_of[key] for key in (tuple(sorted(np.delete(t, q).tolist()))
+                                       for q in range(4)) if key in face_of]
+        rec = sum(1 for q in range(4) if tuple(sorted(np.delete(t, q).tolist())) in face_of
+                  and all(v < n_rec for v in np.delete(t, q).tolist()))
+        out.append(dict(tet=int(i), min_dihedral=float(md[i]), edge=[a, b],
+                        edge_length=float(np.linalg.norm(P[a] - P[b])),
+                        shortest=float(L.min()), longest=float(L.max()),
+                        volume=float(vols[i]), vertices=verts, facets=bf,
+                        recovered_subfaces=rec))
+    return out
+
+
+def _worst_line(w):
+    kinds = " ".join(f"{v['origin']}/{v['place']}" for v in w["vertices"])
+    return (f"    tet {w['tet']}: {w['min_dihedral']:.3f} deg at edge {w['edge']} "
+            f"(length {w['edge_length']:.3g}; edges {w['shortest']:.3g}..{w['longest']:.3g}, "
+            f"volume {w['volume']:.3g}); vertices {kinds}; facets {w['facets']}, "
+            f"recovered subfaces {w['recovered_subfaces']}")
 
 
 def run_input(name, n=5, seed=0, min_dihedral=15.0, merge=None, rotate=True, copies=None,
-              progress=None, divisor=VOLUME_DIVISOR):
+              progress=None, divisor=VOLUME_DIVISOR, worst=0):
     """The records of copies 0 .. n-1 (or `copies`) of one input."""
     recs = []
     for k in (range(n) if copies is None else copies):
         kw0, vol0 = base_input(name)
         kw, vol, info = perturb(kw0, vol0, copy_rng(seed, name, k), rotate=rotate)
-        r = run_copy(name, kw, vol, info["factor"], min_dihedral, merge, divisor)
+        r = run_copy(name, kw, vol, info["factor"], min_dihedral, merge, divisor, worst)
         r.update(copy=int(k), scale=info["s"], factor=info["factor"],
                  shift=[float(x) for x in info["t"]],
                  rotation=[[float(x) for x in row] for row in info["R"]])
@@ -279,6 +355,8 @@ def main(argv=None):
                     help="also run each input as given (its own row, not in the statistics)")
     ap.add_argument("--json", default=None)
     ap.add_argument("--verbose", action="store_true", help="one line per copy")
+    ap.add_argument("--worst", type=int, default=0,
+                    help="with --verbose: the K worst tetrahedra of each copy (worst_tets)")
     a = ap.parse_args(argv)
     names = a.inputs.split(",") if a.inputs else (QUICK if a.quick else NAMES)
     for nm in names:
@@ -295,6 +373,8 @@ def main(argv=None):
                   f"{r['failed_insertions']} redir {r['redirections_exhausted']} given_up "
                   f"{r['given_up_why']} still_bad {r['still_bad']} check {r['check'][:60]} "
                   f"{r['reason'][:60]}", flush=True)
+            for w in r.get("worst", []):
+                print(_worst_line(w), flush=True)
     print(f"# bench_tet_ensemble: n={a.n} seed={a.seed} min_dihedral={a.min_dihedral} "
           f"merge={'no' if a.no_merge else 'default'} rotate={not a.no_rotate} "
           f"max_volume=volume/{a.volume_divisor:g} "
@@ -304,7 +384,8 @@ def main(argv=None):
     for nm in names:
         if a.base:
             kw0, vol0 = base_input(nm)
-            b = run_copy(nm, kw0, vol0, 1.0, a.min_dihedral, merge, a.volume_divisor)
+            b = run_copy(nm, kw0, vol0, 1.0, a.min_dihedral, merge, a.volume_divisor,
+                         a.worst)
             b["copy"] = "as given"
             show(b)
             print(row(nm + " (as given)", summarize([b])), flush=True)
@@ -312,7 +393,7 @@ def main(argv=None):
             per[nm] = dict(base=b)
             continue
         recs = run_input(nm, a.n, a.seed, a.min_dihedral, merge, not a.no_rotate, copies,
-                         progress=show, divisor=a.volume_divisor)
+                         progress=show, divisor=a.volume_divisor, worst=a.worst)
         per[nm] = dict(summary=summarize(recs), runs=recs, base=b if a.base else None)
         allrecs += recs
         print(row(nm, per[nm]["summary"]), flush=True)

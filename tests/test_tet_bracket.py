@@ -87,3 +87,30 @@ def test_ensemble_row_has_both_smallest_angles():
     line = E.row("wedge", s)
     assert line.count("|") == E.HEADER.split("\n")[0].count("|")
     assert f"| {r['min_dihedral_not_exempt']:.2f} / " in line
+
+
+def test_worst_tets_names_origin_and_place():
+    kw, vol = Z.stl_bracket()
+    m = lepp.tetrahedralize(**kw, min_dihedral=15, max_volume=vol / 300, max_vertices=2000)
+    W = E.worst_tets(m, 4)
+    D = dihedral_angles(m.points, m.tets).min(axis=1)
+    assert [w["tet"] for w in W] == np.argsort(D, kind="stable")[:4].tolist()
+    assert W[0]["min_dihedral"] == pytest.approx(D.min(), abs=1e-12)
+    n_in = len(kw["vertices"])
+    n_rec = n_in + sum(m.report["steiner"].values()) - sum(
+        m.report["improvement"][k] for k in ("interior_points", "facet_points",
+                                            "segment_points"))
+    on = set(np.asarray(m.faces).ravel().tolist())
+    for w in W:
+        assert w["shortest"] <= w["edge_length"] <= w["longest"]
+        for v in w["vertices"]:
+            x = v["vertex"]
+            assert v["origin"] == ("input" if x < n_in else "recovery" if x < n_rec
+                                   else v["origin"])
+            assert v["origin"] in ("input", "recovery", "improvement", "sliver")
+            assert (v["place"] == "interior") == (x not in on)
+            if v["origin"] == "input":    # every input vertex of the bracket is a corner
+                assert v["place"] == "corner"
+        assert 0 <= w["recovered_subfaces"] <= len(w["facets"]) <= 4
+    # as given, the bracket's recovery adds 17 Steiner points (tests/test_tet_coplanar.py)
+    assert n_rec - n_in == 17
