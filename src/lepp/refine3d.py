@@ -620,6 +620,9 @@ class _Improver:
     def __init__(self, eng, crit, size, variant, budget, subface_point, max_per_target,
                  trace):
         self.eng = eng
+        # each tilted facet's own 2D frame, fixed for the run (improve.facet_frames)
+        eng.B = eng.B._replace(FR=K.facet_frames(eng.S.P, eng.S.T, eng.B.FM,
+                                                 int(eng.CT[CT_SLOTS])))
         self.crit = crit
         self.size = size
         self.ordered = variant == "ordered"

@@ -44,7 +44,7 @@ from .._codes import (OK, FULL, FAILED, NEED_WORK, DUPLICATE, ENCROACHED, DEGENE
 from .mesh import (INF, CT_SLOTS, CT_FREE, CT_LAST, CT_INSERTED, CT_CAVITY, CT_NEED,
                    CT_NEED_HASH, CT_STAMP, inf_slot)
 from .delaunay import locate, locate_scan
-from ..predicates import orient2d, incircle
+from ..predicates import orient2d, incircle, orient3d
 from .geometry import conflict, vol6
 from .topology import fill_cavity
 from .lepp import edge_ring, ring_face, lepp_terminal
@@ -71,6 +71,11 @@ class BoundaryState(NamedTuple):
     AL2   int32 (16)        facets around an edge (scratch)
     ENC   int32 (8)         what was encroached (see the module docstring)
     CC    float64 (3)       a circumcentre (scratch)
+    FR    float64 (f, 10)   per facet id m: FR[m, 0] == 1: the facet's own 2D frame
+                            (origin FR[m, 1:4], orthonormal axes FR[m, 4:7] and
+                            FR[m, 7:10]) decides its 2D cavities (facet_ax: a facet
+                            planar only within rounding); 0 (or m beyond the table):
+                            the projection along an axis (facet_frames)
     """
     IN: np.ndarray
     FM: np.ndarray
@@ -85,16 +90,87 @@ class BoundaryState(NamedTuple):
     AL2: np.ndarray
     ENC: np.ndarray
     CC: np.ndarray
+    FR: np.ndarray
 
 
-def new_boundary(t_cap, cav_cap):
+def new_boundary(t_cap, cav_cap, frames=None):
     return BoundaryState(IN=np.zeros(t_cap, np.uint8), FM=np.zeros(4 * t_cap, np.int32),
                          VIS=np.zeros(t_cap, np.int32), STK=np.zeros(1 << 16, np.int32),
                          RING=np.zeros(1024, np.int32), OWN=np.zeros(cav_cap, np.uint8),
                          BM=np.zeros(cav_cap, np.int32), NEWT=np.zeros(cav_cap, np.int32),
                          RX=np.zeros(3 * 8 * cav_cap, np.int32), AL=np.zeros(16, np.int32),
                          AL2=np.zeros(16, np.int32), ENC=np.zeros(8, np.int32),
-                         CC=np.zeros(3, np.float64))
+                         CC=np.zeros(3, np.float64),
+                         FR=(np.zeros((0, 10), np.float64) if frames is None else
+                             np.ascontiguousarray(frames, np.float64)))
+
+
+@njit(refcount=False)
+def _coplanar(A, X):
+    """Every point X[i] exactly in the plane of the triangle A[0:3] (orient3d)."""
+    for i in range(X.shape[0]):
+        if orient3d(A[0, 0], A[0, 1], A[0, 2], A[1, 0], A[1, 1], A[1, 2],
+                    A[2, 0], A[2, 1], A[2, 2], X[i, 0], X[i, 1], X[i, 2]) != 0.0:
+            return False
+    return True
+
+
+def facet_frames(P, T, FM, n_slots):
+    """The FR table of BoundaryState from the subfaces of the tetrahedra T[:4 n_slots]
+    (face marks FM): per facet id, 0 if its subfaces' vertices are exactly coplanar
+    (exact orient3d against its largest subface; among them a facet in a coordinate
+    plane, whose axis projection is exact and undistorted: an exactly planar facet keeps
+    the axis projection, which works there), else (a facet planar only within rounding)
+    1, the first vertex met as origin, and an orthonormal frame of the plane of the
+    summed normal (each subface normal turned to agree with the largest one).  A
+    vertex's frame coordinates are a fixed function of its coordinates (frame_uv), so
+    orient2d / incircle on them are exact predicates of one planar point set: the
+    facet's 2D cavities are Delaunay in the facet's own metric, where an axis
+    projection of a tilted facet turns circles into ellipses."""
+    FM = np.asarray(FM[: 4 * n_slots])
+    faces = np.flatnonzero(FM)
+    nf = int(FM.max(initial=0))
+    FR = np.zeros((nf, 10), np.float64)
+    if not len(faces):
+        return FR
+    t = faces >> 2
+    k = faces & 3
+    T4 = np.asarray(T[: 4 * n_slots]).reshape(-1, 4)
+    V = np.stack([T4[t, (k + 1) % 4], T4[t, (k + 2) % 4], T4[t, (k + 3) % 4]], axis=1)
+    m = FM[faces] - 1
+    A, Bv, C = P[V[:, 0]], P[V[:, 1]], P[V[:, 2]]
+    N = np.cross(Bv - A, C - A)
+    order = np.argsort(m, kind="stable")
+    cuts = np.searchsorted(m[order], np.arange(nf + 1))
+    for fid in range(nf):
+        sel = order[cuts[fid]:cuts[fid + 1]]
+        if not len(sel):
+            continue
+        X = P[np.unique(V[sel])]
+        if np.any(np.all(X == X[0], axis=0)):
+            continue
+        n = N[sel]
+        big = int(np.argmax(np.einsum("ij,ij->i", n, n)))
+        ref = n[big]
+        if _coplanar(P[V[sel[big]]], X):
+            continue
+        n = n * np.where(n @ ref < 0.0, -1.0, 1.0)[:, None]
+        n = n.sum(axis=0)
+        nn = np.sqrt(n @ n)
+        if not nn > 0.0:
+            continue
+        n = n / nn
+        ax = np.zeros(3)
+        ax[int(np.argmin(np.abs(n)))] = 1.0
+        e1 = np.cross(n, ax)
+        e1 /= np.sqrt(e1 @ e1)
+        e2 = np.cross(n, e1)
+        e2 /= np.sqrt(e2 @ e2)
+        FR[fid, 0] = 1.0
+        FR[fid, 1:4] = X[0]
+        FR[fid, 4:7] = e1
+        FR[fid, 7:10] = e2
+    return FR
 
 
 # --------------------------------------------------------------------------- geometry
@@ -300,16 +376,19 @@ def _unmark_cav(MK, CAV, ncav):
 # --------------------------------------------------------------------------- exact facet cavity
 # A boundary point (kinds FACET, SEGMENT) is rounded off its facet or edge, so its
 # cavity is decided combinatorially instead of by the floating diametral tests: the 2D
-# cavity C2 in each facet around p grows by the exact incircle test in the facet's
-# projection (the coordinate of the facet normal's dominant axis dropped: the projected
-# coordinates are the floats themselves, so orient2d / incircle on them are exact), the
+# cavity C2 in each facet around p grows by the exact incircle test in the facet's 2D
+# view (facet_ax): for a facet in a coordinate plane the projection along that axis (the
+# projected coordinates are the floats themselves), for any other facet its own fixed
+# orthonormal frame (B.FR, facet_frames: an axis projection of a tilted plane turns
+# circles into ellipses, and the facet's triangulation would be Delaunay in a stretched
+# metric); orient2d / incircle on those coordinates are exact either way; the
 # 3D cavity holds the tetrahedra on both sides of C2 and grows by the conflict test
 # without ever crossing a subface, and a cavity that would give a new tetrahedron without
 # positive volume (exact orient3d) or a new tetrahedron on a subface of p's own facet is
 # shrunk, never refused, until it is star-shaped from p; only when a tetrahedron p must
 # be in (around the edge p splits, or of the subface p is put in) has to go is the point
 # refused (DEGENERATE).  C2 entries, in B.RX while the cavity is decided (4 ints each):
-# face index (one side), facet id, projection axis, flags (1: in C2, 2: required).
+# face index (one side), facet id, 2D view (facet_ax), flags (1: in C2, 2: required).
 C2_ALIVE = 1
 C2_REQ = 2
 # W.MK values while the exact cavity is decided
@@ -367,6 +446,73 @@ def in_triangle_proj(P, ax, a, b, c, d):
     o1 = orient_proj(P, ax, a, b, d)
     o2 = orient_proj(P, ax, b, c, d)
     o3 = orient_proj(P, ax, c, a, d)
+    if o > 0.0:
+        return o1 > 0.0 and o2 > 0.0 and o3 > 0.0
+    return o1 < 0.0 and o2 < 0.0 and o3 < 0.0
+
+
+@njit(refcount=False)
+def facet_ax(FR, m, P, a, b, c):
+    """How the 2D cavity of facet m is decided, for its subface (a, b, c): 3 + m (the
+    facet's own frame, B.FR) if the facet has one, else the axis of the subface's
+    largest normal component (normal_axis: exact for a facet in a coordinate plane)."""
+    if m >= 0 and m < FR.shape[0] and FR[m, 0] == 1.0:
+        return 3 + m
+    return normal_axis(P, a, b, c)
+
+
+@njit(refcount=False)
+def frame_uv(P, FR, m, a):
+    """Coordinates of vertex a in the 2D frame of facet m (a fixed rounding of its
+    projection: the same floats every time)."""
+    x = P[a, 0] - FR[m, 1]
+    y = P[a, 1] - FR[m, 2]
+    z = P[a, 2] - FR[m, 3]
+    u = x * FR[m, 4] + y * FR[m, 5] + z * FR[m, 6]
+    v = x * FR[m, 7] + y * FR[m, 8] + z * FR[m, 9]
+    return u, v
+
+
+@njit(refcount=False)
+def orient_f(P, FR, ax, a, b, c):
+    """Exact orient2d of a, b, c in the 2D view ax of facet_ax (an axis projection for
+    ax < 3, else the frame of facet ax - 3)."""
+    if ax < 3:
+        return orient_proj(P, ax, a, b, c)
+    m = ax - 3
+    au, av = frame_uv(P, FR, m, a)
+    bu, bv = frame_uv(P, FR, m, b)
+    cu, cv = frame_uv(P, FR, m, c)
+    return orient2d(au, av, bu, bv, cu, cv)
+
+
+@njit(refcount=False)
+def in_circle_f(P, FR, ax, a, b, c, d):
+    """d strictly inside the circle through a, b, c (any orientation) in the 2D view ax
+    (facet_ax; exact)."""
+    if ax < 3:
+        return in_circle_proj(P, ax, a, b, c, d)
+    m = ax - 3
+    au, av = frame_uv(P, FR, m, a)
+    bu, bv = frame_uv(P, FR, m, b)
+    cu, cv = frame_uv(P, FR, m, c)
+    du, dv = frame_uv(P, FR, m, d)
+    o = orient2d(au, av, bu, bv, cu, cv)
+    s = incircle(au, av, bu, bv, cu, cv, du, dv)
+    return (o > 0.0 and s > 0.0) or (o < 0.0 and s < 0.0)
+
+
+@njit(refcount=False)
+def in_triangle_f(P, FR, ax, a, b, c, d):
+    """d strictly inside triangle (a, b, c) in the 2D view ax (facet_ax; exact)."""
+    if ax < 3:
+        return in_triangle_proj(P, ax, a, b, c, d)
+    o = orient_f(P, FR, ax, a, b, c)
+    if o == 0.0:
+        return False
+    o1 = orient_f(P, FR, ax, a, b, d)
+    o2 = orient_f(P, FR, ax, b, c, d)
+    o3 = orient_f(P, FR, ax, c, a, d)
     if o > 0.0:
         return o1 > 0.0 and o2 > 0.0 and o3 > 0.0
     return o1 < 0.0 and o2 < 0.0 and o3 < 0.0
@@ -594,13 +740,15 @@ def exact_cavity(S, W, CT, B, p, nreq, t_edge, ea, eb, fface, nal):
                 return ncav, 0, NEED_WORK
             C2[4 * nc2] = g
             C2[4 * nc2 + 1] = FM[g] - 1
-            C2[4 * nc2 + 2] = normal_axis(P, _fv(T, g, 0), _fv(T, g, 1), _fv(T, g, 2))
+            C2[4 * nc2 + 2] = facet_ax(B.FR, FM[g] - 1, P, _fv(T, g, 0), _fv(T, g, 1),
+                                        _fv(T, g, 2))
             C2[4 * nc2 + 3] = C2_ALIVE | C2_REQ
             nc2 += 1
     if nal > 0 and fface >= 0:
         C2[0] = fface
         C2[1] = FM[fface] - 1
-        C2[2] = normal_axis(P, _fv(T, fface, 0), _fv(T, fface, 1), _fv(T, fface, 2))
+        C2[2] = facet_ax(B.FR, FM[fface] - 1, P, _fv(T, fface, 0), _fv(T, fface, 1),
+                         _fv(T, fface, 2))
         C2[3] = C2_ALIVE | C2_REQ
         nc2 = 1
     # C2 grows across facet edges (not subsegments, not the edge p splits) to the
@@ -623,7 +771,7 @@ def exact_cavity(S, W, CT, B, p, nreq, t_edge, ea, eb, fface, nal):
                 return ncav, 0, FAILED
             if g < 0 or _c2_find(C2, nc2, g, NB[g]) >= 0:
                 continue
-            if not in_circle_proj(P, ax, _fv(T, g, 0), _fv(T, g, 1), _fv(T, g, 2), p):
+            if not in_circle_f(P, B.FR, ax, _fv(T, g, 0), _fv(T, g, 1), _fv(T, g, 2), p):
                 continue
             if nc2 == capq:
                 CT[CT_NEED] = 2 * capc
@@ -741,8 +889,8 @@ def exact_cavity(S, W, CT, B, p, nreq, t_edge, ea, eb, fface, nal):
                             return ncav, 0, NEED_WORK
                         C2[4 * nc2] = f
                         C2[4 * nc2 + 1] = m - 1
-                        C2[4 * nc2 + 2] = normal_axis(P, _fv(T, f, 0), _fv(T, f, 1),
-                                                      _fv(T, f, 2))
+                        C2[4 * nc2 + 2] = facet_ax(B.FR, m - 1, P, _fv(T, f, 0),
+                                                   _fv(T, f, 1), _fv(T, f, 2))
                         C2[4 * nc2 + 3] = C2_ALIVE | C2_REQ
                         nc2 += 1
                     if not _incav(MK[u]):
@@ -795,8 +943,8 @@ def exact_cavity(S, W, CT, B, p, nreq, t_edge, ea, eb, fface, nal):
                     continue
                 if _c2_has_edge(T, C2, nc2, j, m, u, v):
                     continue
-                o1 = orient_proj(P, ax, u, v, w)
-                o2 = orient_proj(P, ax, u, v, p)
+                o1 = orient_f(P, B.FR, ax, u, v, w)
+                o2 = orient_f(P, B.FR, ax, u, v, p)
                 if (o1 > 0.0 and o2 > 0.0) or (o1 < 0.0 and o2 < 0.0):
                     continue
                 changed = True
@@ -1754,7 +1902,7 @@ def _place(S, W, CT, B, v, x, y, z, t, kind, ea, eb, fac, midpoint_faces, STATS,
             P[v, 1] = B.CC[1]
             P[v, 2] = B.CC[2]
             if (_in_tri(P, a, b, c, B.CC) and
-                    in_triangle_proj(P, normal_axis(P, a, b, c), a, b, c, v)):
+                    in_triangle_f(P, B.FR, facet_ax(B.FR, fac, P, a, b, c), a, b, c, v)):
                 x = B.CC[0]
                 y = B.CC[1]
                 z = B.CC[2]
