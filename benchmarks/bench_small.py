@@ -2,6 +2,7 @@
 
     python benchmarks/bench_small.py [--repeats 5] [--footprints 10000] [--seed 0]
                                      [--no-rings] [--no-footprints] [--cpu] [--floor]
+                                     [--point offcenter]
                                      [--phases [--phase-footprints 200]]
                                      [--perf-loop SECONDS [--perf-input jittered100]]
 
@@ -593,6 +594,9 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--cleanup", choices=("on", "off"), default="on",
                     help="lepp's cleanup after refinement (default on, lepp's default)")
+    ap.add_argument("--point", default=None,
+                    help="lepp's point rule for the quality meshes (e.g. offcenter; "
+                         "default: lepp's default, the midpoint rule)")
     ap.add_argument("--no-rings", action="store_true")
     ap.add_argument("--no-footprints", action="store_true")
     ap.add_argument("--floor", action="store_true",
@@ -628,6 +632,14 @@ def main(argv=None):
                 k.setdefault("cleanup", False)
             return base(*a, **k)
     print(f"lepp cleanup: {args.cleanup}")
+    if args.point is not None:
+        base_p = triangulate
+
+        def triangulate(*a, **k):
+            if any(x in k for x in ("min_angle", "max_area", "max_aspect")):
+                k.setdefault("point", args.point)
+            return base_p(*a, **k)
+        print(f"lepp point rule: {args.point}")
     triangulate(*[ring(8)[k] for k in ("vertices", "segments")], min_angle=30)  # compile
 
     if args.floor:

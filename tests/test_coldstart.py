@@ -108,9 +108,10 @@ def test_cold_start_auto(tmp_path):
         time.sleep(1)
     c = _run(quick + "assert J._run['active']\n"
              "from lepp.tri import refine, delaunay, small\n"
-             # the quick start takes the fused entries (tri/small.py), whose cached code
-             # holds their callees: those load, the engine kernels are not compiled
-             "for k in (small.small_cdt, small.small_refine):\n"
+             # the quick start takes the fused entry (tri/small.py: small_quality, the
+             # CDT and refinement in one), whose cached code holds its callees: it
+             # loads, the engine kernels are not compiled
+             "for k in (small.small_quality,):\n"
              "    assert sum(k.stats.cache_hits.values()) == 1 and not k.stats.cache_misses\n"
              "for k in (refine.refine_kernel, refine.fill_queue, delaunay.insert_vertices):\n"
              "    assert not k.stats.cache_misses\n",

@@ -173,9 +173,10 @@ HELPER_GROUPS = {
                "lepp.tri.refine.refine_kernel", "lepp.tri.delaunay.legalize_all",
                "lepp.tri.refine.scan_bad", "lepp.tri.refine.quality_summary",
                "lepp.tri.thin.scratch", "lepp.tri.thin.thin", "lepp.tri.thin.compact_vertices",
-               # the fused small-input refinement (tri/small.py), which calls the above:
-               # last, so that it loads them from the cache the helper has just filled
-               "lepp.tri.small.small_refine"],
+               # the fused small-input quality mesh (tri/small.py: its CDT and
+               # refinement), which calls the above: last, so that it loads them from
+               # the cache the helper has just filled
+               "lepp.tri.small.small_quality"],
 }
 _state = {"noticed": False, "decided": False, "procs": [], "started": 0}
 _lock = threading.RLock()   # first calls from several threads: one notice, one helper;

@@ -927,25 +927,23 @@ def _small_path(vertices, segments, holes, segment_markers, min_angle, max_area,
     max_v = safety_v if max_vertices is None else max_vertices + SUPER
     max_t = _INT64_MAX if max_triangles is None else max_triangles
     t0 = _time.perf_counter()
-    code, s, st, n_tri, seg_ends, seg_marker = small.small_cdt(xy, seg, seeds, markers, 0,
-                                                               False)[:6]
-    if code != OK:
-        return None
+    # the CDT and its refinement in one call (small.small_quality)
     (code, pts, tri, nb, sg, sm, unused, stats, amin, amin_ok, bad, exo,
-     cause) = small.small_refine(st, n_tri, seg_ends, seg_marker, xy, s, float(s2b),
-                                 float(aspb), float(ex_rad), keep, var, centroid,
-                                 float(e_deg), -1.0 if max_area is None else float(max_area),
-                                 max_v, max_t, shell_rad, 1 if cleanup else 0)
+     cause) = small.small_quality(xy, seg, seeds, markers, float(s2b), float(aspb),
+                                  float(ex_rad), keep, var, centroid, float(e_deg),
+                                  -1.0 if max_area is None else float(max_area),
+                                  max_v, max_t, shell_rad, 1 if cleanup else 0)
     if code != OK:
         return None
     seconds = _time.perf_counter() - t0
-    inserted, nbad, nex, given_up, flips, budget, removed = stats.tolist()
-    exo_l = exo.tolist()
+    inserted, nbad, nex, given_up, flips, budget, removed = stats
     if nex:
+        exo_l = exo.tolist()
         causes = cause.tolist()
         by = {name: [i for i, c in zip(exo_l, causes) if c == code_]
               for code_, name in EXEMPT_CAUSES.items()}
     else:
+        exo_l = []
         by = {name: [] for name in EXEMPT_CAUSES.values()}
     report = {
         "min_angle": float(amin),
@@ -971,7 +969,7 @@ def _small_path(vertices, segments, holes, segment_markers, min_angle, max_area,
     report["stopped"] = reason or "done"
     if nbad:
         report["bad_triangles"] = bad.tolist()
-    if len(unused):
+    if unused is not None:        # None: every input vertex is in a triangle
         report["vertices_outside_domain"] = unused.tolist()
     return TriMesh(pts, tri, sg, sm, nb, None, nbad == 0 and reason is None, report, None)
 

@@ -214,6 +214,8 @@ def exempt_shape(M, K, t, ex_rad):
     P = M.P
     V = M.V
     APEX = K.APEX
+    if APEX[V[3 * t]] != 2 and APEX[V[3 * t + 1]] != 2 and APEX[V[3 * t + 2]] != 2:
+        return False     # no corner at a small input angle: the loop below says False
     nsmall = 0
     sb = math.sin(ex_rad) ** 2
     for k in range(3):
@@ -243,6 +245,13 @@ def shortest_edge_across_apex(M, K, t):
     VSEG = K.VSEG
     SEGEND = K.SEGEND
     e = 3 * t
+    # two corners on different input segments, or False whichever edge is shortest
+    g0 = VSEG[V[e]]
+    g1 = VSEG[V[e + 1]]
+    g2 = VSEG[V[e + 2]]
+    if not ((g0 > 0 and g1 > 0 and g0 != g1) or (g1 > 0 and g2 > 0 and g1 != g2) or
+            (g2 > 0 and g0 > 0 and g2 != g0)):
+        return False
     best = 0
     bl = math.inf
     for k in range(3):

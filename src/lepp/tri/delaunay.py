@@ -9,6 +9,8 @@ from .._jit import njit
 from .._codes import (NONE, OK, FAILED, FULL, IN_TRIANGLE, ON_EDGE, ON_VERTEX, OUTSIDE,
                       WALK_FAILED, LAWSON_AROUND, LAWSON_STAR, LAWSON_PAIRS)
 from ..predicates import orient2d, incircle
+from ..predicates._expansion import ICCERRBOUND_A
+from ..predicates._adaptive import incircle_stage_a
 from .mesh import nxt, prv, star_of, find_edge
 from .topology import flip, split_triangle, split_edge
 
@@ -182,6 +184,18 @@ def locate_scan(M, px, py, n_tri):
 
 
 # --------------------------------------------------------------------------- legalise
+@njit(refcount=False, inline="always")
+def incircle_inline(ax, ay, bx, by, cx, cy, dx, dy):
+    """predicates.incircle, the same value, with its first stage
+    (_adaptive.incircle_stage_a, the same function) inlined into the caller: most tests
+    end there, and the call to the whole predicate is then saved (lawson's flip test;
+    tri/thin.py's ear loops; small.small_refine's test before the closing sweep)."""
+    det, permanent = incircle_stage_a(ax, ay, bx, by, cx, cy, dx, dy)
+    if not (abs(det) <= ICCERRBOUND_A * permanent):
+        return det
+    return incircle(ax, ay, bx, by, cx, cy, dx, dy)
+
+
 @njit(refcount=False)
 def lawson(M, stack, ns, mode):
     """The one constrained Lawson loop: flip the free edges of stack[:ns] that are not
@@ -239,8 +253,8 @@ def lawson(M, stack, ns, mode):
         b = V[nxt(e)]
         c = V[prv(e)]
         d = V[prv(f)]
-        if incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
-                    P[d, 0], P[d, 1]) > 0.0:
+        if incircle_inline(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1],
+                           P[d, 0], P[d, 1]) > 0.0:
             t0 = e // 3
             t1 = f // 3
             flip(V, TW, C, VE, e)

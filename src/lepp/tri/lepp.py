@@ -88,9 +88,9 @@ def lepp_terminal(M, t):
     steps = 0
     cur = t
     guard = 0
+    e = longest_edge(M, cur)
     while True:
         guard += 1
-        e = longest_edge(M, cur)
         f = TW[e]
         if C[e] != 0 or f < 0 or guard > V.shape[0]:
             return cur, e, False, around and steps > 0
@@ -102,6 +102,7 @@ def lepp_terminal(M, t):
         if g == f:
             return nb, f, True, around and steps > 1
         cur = nb
+        e = g              # the longest edge of the next triangle: found already
 
 
 @njit(refcount=False)

@@ -57,7 +57,7 @@ from .recover import insert_segments, N_ST, ST_FROM, ST_LAWSON, ST_WALKED
 from .carve import flood, outer_triangles, finish_carving, compact
 from . import refine as K
 from . import thin
-from .thin import incircle_inline
+from .delaunay import incircle_inline
 from .mesh import nxt, prv
 
 FALLBACK = 1          # the general path must run (it reports, repairs or raises)
@@ -554,6 +554,22 @@ def small_cdt(xy_in, seg_in, seeds_in, markers, spare, finish):
 
 # --------------------------------------------------------------------------- refinement
 @njit
+def small_quality(xy_in, seg_in, seeds_in, markers, s2b, aspb, ex_rad, keep, var,
+                  centroid, e_deg, max_area, max_v, max_t, shell_rad, cleanup):
+    """small_cdt(xy_in, seg_in, seeds_in, markers, 0, False) and small_refine on its
+    state, in one call (mesh2d._small_path's quality meshes): the same kernels on the
+    same arrays, so the same mesh, without handing the CDT's state to Python and back
+    (numba boxes each array returned to Python, some 0.3 us each, and unboxes it again
+    on the next call: with the second dispatch some 4 us of a 25 us call on a ring of
+    10 vertices).  Returns what small_refine returns."""
+    code, s, M, n_tri, seg_ends, seg_marker = _cdt(xy_in, seg_in, seeds_in, markers, 0)
+    if code != OK:
+        return _refine_nothing()
+    return _refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, keep, var,
+                   centroid, e_deg, max_area, max_v, max_t, shell_rad, cleanup)
+
+
+@njit
 def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, keep, var,
                  centroid, e_deg, max_area, max_v, max_t, shell_rad, cleanup):
     """LEPP-Delaunay refinement (the queue variants: refine2d._run_queue) of the CDT
@@ -561,16 +577,32 @@ def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, ke
     and the scale exponent s of the input xy_in), in one call.  `max_area` is the area bound in the input's units
     (scaled here as mesh2d._scale_area does), negative for none; the other scalars are
     refine2d.refine_state's.  Returns (code, points, triangles, neighbors, segments,
-    segment_markers, unused, stats, amin, amin_ok, bad, exempt, cause): stats int64
-    (inserted, still bad, exempt, given up, final flips, budget reached, vertices removed by
-    the cleanup: refine2d._cleanup, when cleanup != 0), amin and
+    segment_markers, unused, stats, amin, amin_ok, bad, exempt, cause): stats a tuple of
+    7 ints (inserted, still bad, exempt, given up, final flips, budget reached, vertices
+    removed by the cleanup: refine2d._cleanup, when cleanup != 0), amin and
     amin_ok the smallest angle with and without the exempt triangles, bad the output
     ids of the first 1000 bad triangles, exempt the output ids of the exempt ones and
-    cause their criteria.EXEMPT_* codes.  code FALLBACK: run the general path."""
+    cause their criteria.EXEMPT_* codes; unused (the input vertices in no triangle), bad,
+    exempt and cause are None when empty (each array returned is a Python object made).
+    code FALLBACK: run the general path (the arrays are then empty or None).
+    (The body is _refine, which small_quality calls after the CDT.)"""
+    return _refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, keep, var,
+                   centroid, e_deg, max_area, max_v, max_t, shell_rad, cleanup)
+
+
+@njit
+def _refine_nothing():
+    """small_refine's FALLBACK result."""
     e3 = np.zeros((0, 3), np.int32)
-    nothing = (FALLBACK, np.zeros((0, 2)), e3, e3, np.zeros((0, 2), np.int32),
-               np.zeros(0, np.int32), np.zeros(0, np.int64), np.zeros(7, np.int64), 0.0,
-               0.0, np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int8))
+    z = int(0)
+    return (FALLBACK, np.zeros((0, 2)), e3, e3, np.zeros((0, 2), np.int32),
+            np.zeros(0, np.int32), None, (z, z, z, z, z, z, z), 0.0, 0.0, None, None, None)
+
+
+@njit
+def _refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, keep, var,
+            centroid, e_deg, max_area, max_v, max_t, shell_rad, cleanup):
+    """small_refine (its docstring)."""
     P, V, TW, C, VE, ALIVE = M
     n_v = P.shape[0]
     if max_area >= 0.0 and s != 0:       # mesh2d._scale_area
@@ -715,7 +747,7 @@ def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, ke
             budget = 1
             break
         if code != FULL:
-            return nothing        # PAUSE (the stall check) or a failure: general path
+            return _refine_nothing()   # PAUSE (the stall check) or a failure: general path
         # _driver.Engine.grow_for
         kind = CT[K.WANT]
         want = CT[K.WANT_N]
@@ -748,7 +780,7 @@ def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, ke
             HK, HT, HS, AT, AS = _grow_queues(HK, HT, HS, AT, AS, CT, want)
             Q = Queues(HK, HT, HS, AT, AS)
         else:
-            return nothing
+            return _refine_nothing()
     n_tri = CT[K.N_TRI]
     n_v = CT[K.N_V]
     # refine2d._cleanup (tri/thin.py): not after a budget stop nor under split_segments
@@ -777,7 +809,7 @@ def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, ke
                 code, nls, flips = lawson(M, lst, nls, LAWSON_STAR)
             total += flips
     if code != OK or count_inverted(M, n_tri):
-        return nothing
+        return _refine_nothing()
     out = np.empty(n_tri, np.int32)
     exo = np.empty(n_tri, np.int32)
     cause = np.empty(n_tri, np.int8)
@@ -802,19 +834,17 @@ def small_refine(M, n_tri, seg_ends, seg_marker, xy_in, s, s2b, aspb, ex_rad, ke
     for j in range(nex):
         ex_ids[j] = alive_ids[exo[j]]
         ex_cause[j] = cause[j]
-    stats = np.zeros(7, np.int64)
-    stats[0] = CT[K.N_INSERTED]
-    stats[1] = nbad
-    stats[2] = nex
-    stats[3] = CT[K.N_GIVEN_UP]
-    stats[4] = total
-    stats[5] = budget
-    stats[6] = removed
+    # int(): Python ints uncompiled too (CT's entries are numpy integers there)
+    stats = (int(CT[K.N_INSERTED]), int(nbad), int(nex), int(CT[K.N_GIVEN_UP]),
+             int(total), int(budget), int(removed))
     code, pts, tri, nbr, segs, segm, unused = _finish(M, n_tri, n_v, xy_in, s, seg_marker)
     if code != OK:
-        return nothing
-    return (OK, pts, tri, nbr, segs, segm, unused, stats, amin, amin_ok, bad, ex_ids,
-            ex_cause)
+        return _refine_nothing()
+    # empty arrays as None (the common case: every input vertex used, nothing bad or
+    # exempt), so that they are not made into Python objects
+    return (OK, pts, tri, nbr, segs, segm, unused if unused.shape[0] else None, stats,
+            amin, amin_ok, bad if nb_out else None, ex_ids if nex else None,
+            ex_cause if nex else None)
 
 
 @njit(refcount=False)
@@ -822,7 +852,7 @@ def _needs_sweep(M, n_tri):
     """Whether delaunay.legalize_all(M, n_tri, ...) would flip anything: some free
     interior edge of the alive triangles (each once, as it stacks them) whose opposite
     vertex lies strictly inside the circle of its triangle (lawson's flip test, the
-    same exact sign: thin.incircle_inline)."""
+    same exact sign: delaunay.incircle_inline)."""
     P, V, TW, C, VE, ALIVE = M
     for e in range(3 * n_tri):
         f = TW[e]

@@ -69,10 +69,9 @@ import numpy as np
 
 from .._jit import njit
 from .._codes import NONE
-from ..predicates import orient2d, incircle
-from ..predicates._expansion import ICCERRBOUND_A
-from ..predicates._adaptive import incircle_stage_a
+from ..predicates import orient2d
 from .mesh import nxt, prv, turn_ccw, turn_cw
+from .delaunay import incircle_inline   # (the in-circle test of the ear loops)
 from .criteria import badness, maybe_bad, EXEMPT_NONE, EXEMPT_INPUT_ANGLE
 
 MAX_DEG = 16       # vertices of higher degree are not tried (work bound)
@@ -119,15 +118,20 @@ class Scratch(NamedTuple):
 @njit
 def scratch(n_v):
     """A Scratch for a mesh of n_v vertices (compiled: the fused small path,
-    tri/small.py, makes one inside its call)."""
+    tri/small.py, makes one inside its call).  The int32 arrays are consecutive pieces
+    of one allocation, MARK and NEXT of another (fewer allocations per call: the fused
+    small path makes one Scratch per call)."""
     L = MAX_DEG + 2
-    return Scratch(np.empty(L, np.int32), np.empty(L, np.int32), np.empty(2 * L, np.int32),
-                   np.empty(2 * L, np.int32), np.empty(2 * L, np.int32),
-                   np.empty(L, np.int32), np.empty(L, np.int32), np.empty(L, np.int32),
-                   np.empty(3 * L, np.int32), np.empty(3 * L, np.int32),
-                   np.empty(3 * L, np.int32), np.empty(3 * L, np.int32),
-                   np.empty(3 * L, np.int32), np.empty(L),
-                   np.ones(n_v, np.uint8), np.zeros(n_v, np.uint8))
+    buf = np.empty(26 * L, np.int32)
+    flags = np.empty(2 * n_v, np.uint8)
+    for v in range(n_v):
+        flags[v] = 1
+        flags[n_v + v] = 0
+    return Scratch(buf[0:L], buf[L:2 * L], buf[2 * L:4 * L], buf[4 * L:6 * L],
+                   buf[6 * L:8 * L], buf[8 * L:9 * L], buf[9 * L:10 * L],
+                   buf[10 * L:11 * L], buf[11 * L:14 * L], buf[14 * L:17 * L],
+                   buf[17 * L:20 * L], buf[20 * L:23 * L], buf[23 * L:26 * L],
+                   np.empty(L), flags[0:n_v], flags[n_v:2 * n_v])
 
 
 @njit(refcount=False)
@@ -307,18 +311,6 @@ def _cannot_clear(P, Q, o, m, APEX, B, amax):
         if not some:
             return True
     return False
-
-
-@njit(refcount=False, inline="always")
-def incircle_inline(ax, ay, bx, by, cx, cy, dx, dy):
-    """predicates.incircle, the same value, with its first stage
-    (_adaptive.incircle_stage_a, the same function) inlined into the ear loops: most of
-    their tests end there, and the call to the whole predicate is then saved (also
-    small.small_refine's test before the closing Lawson sweep)."""
-    det, permanent = incircle_stage_a(ax, ay, bx, by, cx, cy, dx, dy)
-    if not (abs(det) <= ICCERRBOUND_A * permanent):
-        return det
-    return incircle(ax, ay, bx, by, cx, cy, dx, dy)
 
 
 @njit(refcount=False)
