@@ -1,7 +1,8 @@
 """Smoothing of boundary Steiner points in the sliver removal (tet/optimize.py): a point
 the improvement put on a facet moves within the facet's plane, a point it put on an
-input edge moves along the edge; input vertices (and boundary recovery's points, which
-the engine counts as input) never move.
+input edge moves along the edge; input vertices never move (nor boundary recovery's
+points, which the engine counts as input, unless the caller frees them:
+optimize(fixed_points=...), as mesh3d does).
 
 Which points move (``smooth_boundary_vertex`` classifies from the subfaces around v)::
 
@@ -18,8 +19,8 @@ Which points move (``smooth_boundary_vertex`` classifies from the subfaces aroun
     is a subsegment)                        the line a b strictly between a and b
 
 Anything else (a corner where facets meet other than along one input edge, a broken
-fan, a facet planar only within more than 1e-11 of its extent, a tetrahedron of the star
-that is not strictly positive already) stays where it is.
+fan, a facet planar only within more than 1e-11 of its extent, an inside tetrahedron of
+the star that is not strictly positive already) stays where it is.
 
 Candidates.  Facet point: the centroid of its link vertices l0 .. l(m-1) projected to
 F's plane, then random points in a disc of that plane around the best so far (radius a
@@ -32,8 +33,17 @@ its neighbours), then random s around the best so far, in [0.05, 0.95].
 A candidate is kept only if it raises the smallest dihedral angle of the inside
 tetrahedra of v's star (by more than MIN_GAIN: sliding a segment point along its edge
 keeps the dihedral angle at that edge, whose rounding must not count as a gain) and
-- every finite tetrahedron of the star (inside or not: the engine keeps the whole
-  tetrahedralization) has strictly positive volume by the exact orient3d;
+- every inside tetrahedron of the star has strictly positive volume by the exact
+  orient3d.  The outside ones (the engine keeps the whole tetrahedralization) are not
+  tested: they are not part of the result, nothing after sliver removal looks at their
+  shape, and among them are the flat ones on a facet that boundary recovery carved out
+  (recover.carve_flat), whose vertices all lie in the facet's plane, so that their
+  volume (1e-20 where the edges are 1e-2) takes either sign by rounding whenever v
+  moves within that plane: testing them refused every move of a facet point next to
+  them on a rotated input (bench_tet_ensemble.py, tunnel copy 0: 12.16 degrees left
+  where a move in the plane reaches 17.8).  With keep_surface no boundary point moves,
+  so the improvement run again after sliver removal finds the outside as it was.  The
+  orient2d test below keeps the surface a valid triangulation of each facet;
 - every subface around v keeps the sign of its exact orient2d in the projection along
   the largest normal component (F's normal for a facet point, each subface's own for a
   segment point); for a facet point the fan is consistently oriented, so this is the
@@ -254,15 +264,14 @@ def _evaluate(P, T, IN, STAR, n, v, BW, ns, qmin, vlim):
         a1 = T[b + 1]
         a2 = T[b + 2]
         a3 = T[b + 3]
-        if a0 == INF or a1 == INF or a2 == INF or a3 == INF:
+        if a0 == INF or a1 == INF or a2 == INF or a3 == INF or IN[t] == 0:
             continue
         if vol6(P, a0, a1, a2, a3) <= 0.0:
             return -1.0
-        if IN[t] != 0:
-            q, dmin, dmax, rho, vol = tet_measures(P, a0, a1, a2, a3)
-            if q < qmin or vol > vlim:
-                return -1.0
-            s = min(s, dmin)
+        q, dmin, dmax, rho, vol = tet_measures(P, a0, a1, a2, a3)
+        if q < qmin or vol > vlim:
+            return -1.0
+        s = min(s, dmin)
     return s
 
 
@@ -307,16 +316,15 @@ def smooth_boundary_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, BW, PL, PLOK,
                 d = (P[u, 0] - P[v, 0]) ** 2 + (P[u, 1] - P[v, 1]) ** 2 + \
                     (P[u, 2] - P[v, 2]) ** 2
                 lmin = min(lmin, d)
-        if not fin:
+        if not fin or IN[t] == 0:
             continue
         if vol6(P, T[b], T[b + 1], T[b + 2], T[b + 3]) <= 0.0:
             return 0.0, seed, NOT_MOVABLE
-        if IN[t] != 0:
-            q, dmin, dmax, rho, vol = tet_measures(P, T[b], T[b + 1], T[b + 2], T[b + 3])
-            s0 = min(s0, dmin)
-            q0 = min(q0, q)
-            v0 = max(v0, vol)
-            nin += 1
+        q, dmin, dmax, rho, vol = tet_measures(P, T[b], T[b + 1], T[b + 2], T[b + 3])
+        s0 = min(s0, dmin)
+        q0 = min(q0, q)
+        v0 = max(v0, vol)
+        nin += 1
     if nin == 0:
         return 0.0, seed, NOT_MOVABLE
     # classify

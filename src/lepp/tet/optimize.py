@@ -404,7 +404,7 @@ def next_list(P, T, NB, VT, IN, ALIVE, VIS, stamp, STAR, MK, LIST, n, MOVED, nmo
 
 def optimize(eng, imp, target=18.0, passes=32, n_random=16, qfloor=0.0, vmax=0.0,
              flips=True, before=None, boundary=True, work_factor=3.0, insert=True,
-             insert_gain=0.5, max_vertices=None):
+             insert_gain=0.5, max_vertices=None, fixed_points=None):
     """Sliver removal on the tetrahedra whose smallest dihedral angle is below `target`
     (degrees), for at most `passes` passes or until a pass changes nothing (module
     docstring; after the first pass the list is short, so later passes are cheap: on
@@ -425,7 +425,11 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=16, qfloor=0.0, vmax=0.0
     boundary point moves); insert: a new vertex for each tetrahedron still bad after the
     moves (flip.insert_pass, not with flips=False) if that raises the smallest dihedral
     angle of its cavity by more than insert_gain degrees, while the vertices stay
-    within max_vertices (the improvement's budget; None: no bound).
+    within max_vertices (the improvement's budget; None: no bound).  fixed_points: no
+    operation moves the first fixed_points of the engine's given points (None: all of
+    them, eng.n_input); mesh3d passes the PLC's vertex count, so boundary recovery's
+    Steiner points move like the improvement's: the interior ones freely, those on a
+    facet or an input edge within it (tet/bsmooth.py).
 
     Returns a report: per pass ("passes", a list of dicts) the tetrahedra below target
     at its start ("bad"), the flips by kind ("flip23", "flip32", "flip44",
@@ -444,6 +448,8 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=16, qfloor=0.0, vmax=0.0
         before = imp.scan()
     FIXED = np.zeros(len(eng.S.P), np.uint8)
     FIXED[: 1 + eng.n_input] = 1          # the infinite vertex and the input vertices
+    if fixed_points is not None:          # ... but only the first fixed_points of them
+        FIXED[1 + min(max(int(fixed_points), 0), eng.n_input): 1 + eng.n_input] = 0
     moves = []
     passes_rep = []
     seed = np.int64(88172645)
