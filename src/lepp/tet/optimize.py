@@ -28,7 +28,13 @@ the moves are those without it.  Then the
 boundary Steiner points of the tetrahedra still bad move the same way but within their
 facet's plane or along their input edge (tet/bsmooth.py; not with boundary=False, the
 driver's surface="keep").  Input vertices stay where they are (so every input vertex is
-a vertex at its place, and the facets and input edges are covered as before).  Last,
+a vertex at its place, and the facets and input edges are covered as before).  The
+engine counts every point it was given as input; with fixed_points (mesh3d passes the
+PLC's vertex count) only the first fixed_points of them, so that boundary recovery's
+Steiner points move like the improvement's: an interior one freely, one on a facet or
+an input edge within it.  Frozen, an interior recovery point just above a subface left
+its tetrahedron at 2.91 degrees (spheroid_2400 copies 0, 1 and 3 of
+benchmarks/bench_tet_ensemble.py; 18.00 with it free).  Last,
 each tetrahedron still bad may get a new vertex inside the domain (flip.insert_pass:
 the star of a point in a small cavity around it, subfaces kept, taken only if it raises
 the cavity's smallest dihedral angle by insert_gain degrees; within the vertex budget).
