@@ -11,6 +11,11 @@
   point moved in the plane, and refused every such move: tunnel copy 0 stayed at 14.79
   (12.16 with the first change alone) where a move in the plane reaches 17.8.
 
+- Where a star's smallest dihedral angle is below the caller's min_dihedral, its vertex
+  moves without the max_volume bound (optimize's volume_yields_below, passed by
+  mesh3d): the bound refused every move that raised hex_prism copy 1's worst
+  tetrahedron (15.66 degrees left; 17.95 without the bound there).
+
 Figures measured at the ensemble's settings (seed 0, min_dihedral 15, max_volume =
 volume / 3000 x s^3 x factor).
 """
@@ -42,6 +47,14 @@ def test_tunnel_copy_facet_points_move_next_to_flat_outside_tets():
     r = _copy("tunnel", 0)
     assert r["check"] == "pass"
     # measured 18.00 (14.79 before both changes, 12.16 with recovery's points freed alone)
+    assert r["min_dihedral"] >= 17.0
+
+
+
+def test_hex_prism_copy_volume_bound_yields_below_min_dihedral():
+    r = _copy("hex_prism", 1)
+    assert r["check"] == "pass"
+    # measured 17.95 (15.81 on main, 15.66 with the two changes above alone)
     assert r["min_dihedral"] >= 17.0
 
 

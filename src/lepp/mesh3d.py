@@ -547,5 +547,8 @@ def _improve_plc(plc, P, tets, inside, face_facet, quality, reg_vol=None,
     return improve_tets(P, tets, inside, tk[first], face_facet[rows[first], ks[first]],
                         np.asarray(plc.facet_markers, np.int32), tet_max_volume=reg_vol,
                         keep_surface=keep_surface, small_angles=small_angles,
-                        optimize_options={"fixed_points": len(plc.points)}, **quality)
+                        optimize_options={"fixed_points": len(plc.points),
+                                          "volume_yields_below":
+                                          float(quality.get("min_dihedral") or 0.0)},
+                        **quality)
 

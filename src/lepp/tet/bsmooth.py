@@ -49,7 +49,9 @@ keeps the dihedral angle at that edge, whose rounding must not count as a gain) 
   segment point); for a facet point the fan is consistently oriented, so this is the
   star-shaped test: v stays inside the polygon l0 .. l(m-1), i.e. in the union of its old
   subfaces, inside F;
-- the quality floor and volume bound of the interior smoothing hold (qfloor, vmax);
+- the quality floor and volume bound of the interior smoothing hold (qfloor, vmax; the
+  volume bound not where the star's smallest angle is below vfree, as there:
+  optimize's volume_yields_below);
 - v comes no closer than the resolution floor to another vertex through the domain:
   its distance to every face opposite it in the inside tetrahedra of its star stays at
   least the floor, and its shortest edge (in the finite ones) too, or at least what it
@@ -285,7 +287,7 @@ def _rand(seed):
 
 @njit(refcount=False)
 def smooth_boundary_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, BW, PL, PLOK, v,
-                           n_random, seed, FIXED, qfloor, vmax, floor2):
+                           n_random, seed, FIXED, qfloor, vmax, floor2, vfree=0.0):
     """Try to move boundary vertex v within its facet or along its input edge (module
     docstring; floor2: the resolution floor, squared, 0 for none).  Returns (gain in
     degrees of the smallest dihedral angle of the inside tetrahedra of its star, 0 if
@@ -395,7 +397,8 @@ def smooth_boundary_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, BW, PL, PLOK,
     else:
         return 0.0, seed, NOT_MOVABLE
     qmin = min(qfloor, q0)
-    vlim = max(vmax, v0) if vmax > 0.0 else np.inf
+    # the volume bound yields where the star's smallest angle is below vfree (optimize)
+    vlim = max(vmax, v0) if vmax > 0.0 and s0 >= vfree else np.inf
     elim, hlim = floor_limits(P, T, IN, STAR, n, v, floor2)
     x0 = P[v, 0]
     y0 = P[v, 1]
@@ -468,7 +471,7 @@ def smooth_boundary_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, BW, PL, PLOK,
 
 @njit(refcount=False)
 def bsmooth_pass(P, T, NB, VT, IN, FM, VIS, stamp0, STAR, BW, PL, PLOK, verts, n_random,
-                 seed, FIXED, qfloor, vmax, floor2, MOVED, nmoved, COUNTS):
+                 seed, FIXED, qfloor, vmax, floor2, vfree, MOVED, nmoved, COUNTS):
     """smooth_boundary_vertex on each of verts; the moved ones appended to MOVED from
     nmoved.  COUNTS[0] += facet points moved, COUNTS[1] += segment points moved,
     COUNTS[2] += boundary points tried (movable ones).  Returns (new nmoved, last stamp,
@@ -479,7 +482,7 @@ def bsmooth_pass(P, T, NB, VT, IN, FM, VIS, stamp0, STAR, BW, PL, PLOK, verts, n
         stamp += 1
         g, seed, kind = smooth_boundary_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, BW,
                                                PL, PLOK, verts[i], n_random, seed, FIXED,
-                                               qfloor, vmax, floor2)
+                                               qfloor, vmax, floor2, vfree)
         if kind != NOT_MOVABLE:
             COUNTS[2] += 1
         if g > 0.0:

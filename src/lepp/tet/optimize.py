@@ -230,12 +230,13 @@ def _star_score(P, T, STAR, n):
 
 @njit(refcount=False)
 def smooth_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, v, n_random, seed, FIXED, qfloor,
-                  vmax, floor2):
+                  vmax, floor2, vfree=0.0):
     """Try to move vertex v (see the module docstring); a move may not bring the star's
     smallest q below min(qfloor, its value before) nor, if vmax > 0, its largest volume
     above max(vmax, its value before), nor v's shortest edge below min(sqrt(floor2),
     its value before), nor its distance to a face of the star opposite it below
-    sqrt(floor2) (star_far; floor2 = 0: no floor).
+    sqrt(floor2) (star_far; floor2 = 0: no floor); no volume bound where the star's
+    smallest dihedral angle is below vfree degrees (optimize's volume_yields_below).
     Returns (gain in degrees of the star's smallest dihedral angle, 0 if not moved; new
     seed)."""
     if FIXED[v] != 0:
@@ -275,7 +276,8 @@ def smooth_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, v, n_random, seed, FIX
     best, q0, v0 = _star_score(P, T, STAR, n)
     start = best
     qmin = min(qfloor, q0)
-    vlim = max(vmax, v0) if vmax > 0.0 else np.inf
+    # the volume bound yields where the star's smallest angle is below vfree (optimize)
+    vlim = max(vmax, v0) if vmax > 0.0 and start >= vfree else np.inf
     elim, hlim = floor_limits(P, T, IN, STAR, n, v, floor2)
     bx = x0
     by = y0
@@ -311,7 +313,7 @@ def smooth_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, v, n_random, seed, FIX
 
 @njit(refcount=False)
 def smooth_pass(P, T, NB, VT, IN, FM, VIS, stamp0, STAR, verts, n_random, seed, FIXED,
-                qfloor, vmax, floor2, MOVED):
+                qfloor, vmax, floor2, MOVED, vfree=0.0):
     """smooth_vertex on each of verts (floor2: the resolution floor, squared); the moved
     ones into MOVED.  Returns (vertices moved, last stamp, seed)."""
     moved = 0
@@ -319,7 +321,7 @@ def smooth_pass(P, T, NB, VT, IN, FM, VIS, stamp0, STAR, verts, n_random, seed, 
     for i in range(verts.shape[0]):
         stamp += 1
         g, seed = smooth_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, verts[i],
-                                n_random, seed, FIXED, qfloor, vmax, floor2)
+                                n_random, seed, FIXED, qfloor, vmax, floor2, vfree)
         if g > 0.0:
             MOVED[moved] = verts[i]
             moved += 1
@@ -410,7 +412,8 @@ def next_list(P, T, NB, VT, IN, ALIVE, VIS, stamp, STAR, MK, LIST, n, MOVED, nmo
 
 def optimize(eng, imp, target=18.0, passes=32, n_random=16, qfloor=0.0, vmax=0.0,
              flips=True, before=None, boundary=True, work_factor=3.0, insert=True,
-             insert_gain=0.5, max_vertices=None, fixed_points=None):
+             insert_gain=0.5, max_vertices=None, fixed_points=None,
+             volume_yields_below=0.0):
     """Sliver removal on the tetrahedra whose smallest dihedral angle is below `target`
     (degrees), for at most `passes` passes or until a pass changes nothing (module
     docstring; after the first pass the list is short, so later passes are cheap: on
@@ -435,7 +438,16 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=16, qfloor=0.0, vmax=0.0
     operation moves the first fixed_points of the engine's given points (None: all of
     them, eng.n_input); mesh3d passes the PLC's vertex count, so boundary recovery's
     Steiner points move like the improvement's: the interior ones freely, those on a
-    facet or an input edge within it (tet/bsmooth.py).
+    facet or an input edge within it (tet/bsmooth.py).  volume_yields_below (degrees,
+    0: never): a vertex whose star's smallest dihedral angle is below it moves without
+    the volume bound vmax (its smoothing and boundary smoothing; flips and insertions
+    keep it); mesh3d passes the caller's min_dihedral.  There the bound was what
+    refused the moves of the stars still below 15 degrees that the ensemble of
+    benchmarks/bench_tet_ensemble.py leaves (tunnel copy 4: 9.11 degrees, 17.60 with
+    it; the six inputs spheroid_2400, tunnel, stl_block_hole, hex_prism, torus_2400,
+    rotated_tunnel, five copies each: copies below 15 degrees 3 -> 1, below 17 6 -> 1,
+    complete 10 -> 9, spheroid_2400 copy 0 left with 2 tetrahedra over max_volume):
+    a tetrahedron over the volume bound is a lesser fault than one below the angle.
 
     Returns a report: per pass ("passes", a list of dicts) the tetrahedra below target
     at its start ("bad"), the flips by kind ("flip23", "flip32", "flip44",
@@ -467,6 +479,7 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=16, qfloor=0.0, vmax=0.0
     BCOUNTS = np.zeros(4, np.int64)
     PL = None                              # facet planes, on first use
     target = float(target)
+    vfree = float(volume_yields_below)
     floor2 = float(imp.floor2)             # the resolution floor, squared (refine3d)
     n = -1
     LIST = np.zeros(0, np.int32)
@@ -511,7 +524,7 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=16, qfloor=0.0, vmax=0.0
             verts = np.flatnonzero(MARK).astype(np.int32)
             m, imp.stamp, seed = smooth_pass(S.P, S.T, S.NB, S.VT, B.IN, B.FM, B.VIS,
                                              imp.stamp, STAR, verts, n_random, seed, FIXED,
-                                             qfloor, vmax, floor2, MOVED)
+                                             qfloor, vmax, floor2, MOVED, vfree)
             m = int(m)
         mi = m
         if boundary and nb:
@@ -527,7 +540,7 @@ def optimize(eng, imp, target=18.0, passes=32, n_random=16, qfloor=0.0, vmax=0.0
                 m, imp.stamp, seed = BS.bsmooth_pass(S.P, S.T, S.NB, S.VT, B.IN, B.FM,
                                                      B.VIS, imp.stamp, STAR, BW, PL, PLOK,
                                                      verts, n_random, seed, FIXED, qfloor,
-                                                     vmax, floor2, MOVED, m, BCOUNTS)
+                                                     vmax, floor2, vfree, MOVED, m, BCOUNTS)
                 m = int(m)
                 rep.update(moved_facet=int(BCOUNTS[0]), moved_segment=int(BCOUNTS[1]),
                            tried_boundary=int(BCOUNTS[2]))
