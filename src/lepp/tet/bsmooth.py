@@ -1,7 +1,8 @@
 """Smoothing of boundary Steiner points in the sliver removal (tet/optimize.py): a point
 the improvement put on a facet moves within the facet's plane, a point it put on an
-input edge moves along the edge; input vertices (and boundary recovery's points, which
-the engine counts as input) never move.
+input edge moves along the edge; input vertices never move (nor boundary recovery's
+points, which the engine counts as input, unless the caller frees them:
+optimize(fixed_points=...), as mesh3d does).
 
 Which points move (``smooth_boundary_vertex`` classifies from the subfaces around v)::
 
@@ -18,8 +19,8 @@ Which points move (``smooth_boundary_vertex`` classifies from the subfaces aroun
     is a subsegment)                        the line a b strictly between a and b
 
 Anything else (a corner where facets meet other than along one input edge, a broken
-fan, a facet planar only within more than 1e-11 of its extent, a tetrahedron of the star
-that is not strictly positive already) stays where it is.
+fan, a facet planar only within more than 1e-11 of its extent, an inside tetrahedron of
+the star that is not strictly positive already) stays where it is.
 
 Candidates.  Facet point: the centroid of its link vertices l0 .. l(m-1) projected to
 F's plane, then random points in a disc of that plane around the best so far (radius a
@@ -32,14 +33,25 @@ its neighbours), then random s around the best so far, in [0.05, 0.95].
 A candidate is kept only if it raises the smallest dihedral angle of the inside
 tetrahedra of v's star (by more than MIN_GAIN: sliding a segment point along its edge
 keeps the dihedral angle at that edge, whose rounding must not count as a gain) and
-- every finite tetrahedron of the star (inside or not: the engine keeps the whole
-  tetrahedralization) has strictly positive volume by the exact orient3d;
+- every inside tetrahedron of the star has strictly positive volume by the exact
+  orient3d.  The outside ones (the engine keeps the whole tetrahedralization) are not
+  tested: they are not part of the result, nothing after sliver removal looks at their
+  shape, and among them are the flat ones on a facet that boundary recovery carved out
+  (recover.carve_flat), whose vertices all lie in the facet's plane, so that their
+  volume (1e-20 where the edges are 1e-2) takes either sign by rounding whenever v
+  moves within that plane: testing them refused every move of a facet point next to
+  them on a rotated input (bench_tet_ensemble.py, tunnel copy 0: 12.16 degrees left
+  where a move in the plane reaches 17.8).  With keep_surface no boundary point moves,
+  so the improvement run again after sliver removal finds the outside as it was.  The
+  orient2d test below keeps the surface a valid triangulation of each facet;
 - every subface around v keeps the sign of its exact orient2d in the projection along
   the largest normal component (F's normal for a facet point, each subface's own for a
   segment point); for a facet point the fan is consistently oriented, so this is the
   star-shaped test: v stays inside the polygon l0 .. l(m-1), i.e. in the union of its old
   subfaces, inside F;
-- the quality floor and volume bound of the interior smoothing hold (qfloor, vmax);
+- the quality floor and volume bound of the interior smoothing hold (qfloor, vmax; the
+  volume bound not where the star's smallest angle is below vfree, as there:
+  optimize's volume_yields_below);
 - v comes no closer than the resolution floor to another vertex through the domain:
   its distance to every face opposite it in the inside tetrahedra of its star stays at
   least the floor, and its shortest edge (in the finite ones) too, or at least what it
@@ -254,15 +266,14 @@ def _evaluate(P, T, IN, STAR, n, v, BW, ns, qmin, vlim):
         a1 = T[b + 1]
         a2 = T[b + 2]
         a3 = T[b + 3]
-        if a0 == INF or a1 == INF or a2 == INF or a3 == INF:
+        if a0 == INF or a1 == INF or a2 == INF or a3 == INF or IN[t] == 0:
             continue
         if vol6(P, a0, a1, a2, a3) <= 0.0:
             return -1.0
-        if IN[t] != 0:
-            q, dmin, dmax, rho, vol = tet_measures(P, a0, a1, a2, a3)
-            if q < qmin or vol > vlim:
-                return -1.0
-            s = min(s, dmin)
+        q, dmin, dmax, rho, vol = tet_measures(P, a0, a1, a2, a3)
+        if q < qmin or vol > vlim:
+            return -1.0
+        s = min(s, dmin)
     return s
 
 
@@ -276,7 +287,7 @@ def _rand(seed):
 
 @njit(refcount=False)
 def smooth_boundary_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, BW, PL, PLOK, v,
-                           n_random, seed, FIXED, qfloor, vmax, floor2):
+                           n_random, seed, FIXED, qfloor, vmax, floor2, vfree=0.0):
     """Try to move boundary vertex v within its facet or along its input edge (module
     docstring; floor2: the resolution floor, squared, 0 for none).  Returns (gain in
     degrees of the smallest dihedral angle of the inside tetrahedra of its star, 0 if
@@ -307,16 +318,15 @@ def smooth_boundary_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, BW, PL, PLOK,
                 d = (P[u, 0] - P[v, 0]) ** 2 + (P[u, 1] - P[v, 1]) ** 2 + \
                     (P[u, 2] - P[v, 2]) ** 2
                 lmin = min(lmin, d)
-        if not fin:
+        if not fin or IN[t] == 0:
             continue
         if vol6(P, T[b], T[b + 1], T[b + 2], T[b + 3]) <= 0.0:
             return 0.0, seed, NOT_MOVABLE
-        if IN[t] != 0:
-            q, dmin, dmax, rho, vol = tet_measures(P, T[b], T[b + 1], T[b + 2], T[b + 3])
-            s0 = min(s0, dmin)
-            q0 = min(q0, q)
-            v0 = max(v0, vol)
-            nin += 1
+        q, dmin, dmax, rho, vol = tet_measures(P, T[b], T[b + 1], T[b + 2], T[b + 3])
+        s0 = min(s0, dmin)
+        q0 = min(q0, q)
+        v0 = max(v0, vol)
+        nin += 1
     if nin == 0:
         return 0.0, seed, NOT_MOVABLE
     # classify
@@ -387,7 +397,8 @@ def smooth_boundary_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, BW, PL, PLOK,
     else:
         return 0.0, seed, NOT_MOVABLE
     qmin = min(qfloor, q0)
-    vlim = max(vmax, v0) if vmax > 0.0 else np.inf
+    # the volume bound yields where the star's smallest angle is below vfree (optimize)
+    vlim = max(vmax, v0) if vmax > 0.0 and s0 >= vfree else np.inf
     elim, hlim = floor_limits(P, T, IN, STAR, n, v, floor2)
     x0 = P[v, 0]
     y0 = P[v, 1]
@@ -460,7 +471,7 @@ def smooth_boundary_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, BW, PL, PLOK,
 
 @njit(refcount=False)
 def bsmooth_pass(P, T, NB, VT, IN, FM, VIS, stamp0, STAR, BW, PL, PLOK, verts, n_random,
-                 seed, FIXED, qfloor, vmax, floor2, MOVED, nmoved, COUNTS):
+                 seed, FIXED, qfloor, vmax, floor2, vfree, MOVED, nmoved, COUNTS):
     """smooth_boundary_vertex on each of verts; the moved ones appended to MOVED from
     nmoved.  COUNTS[0] += facet points moved, COUNTS[1] += segment points moved,
     COUNTS[2] += boundary points tried (movable ones).  Returns (new nmoved, last stamp,
@@ -471,7 +482,7 @@ def bsmooth_pass(P, T, NB, VT, IN, FM, VIS, stamp0, STAR, BW, PL, PLOK, verts, n
         stamp += 1
         g, seed, kind = smooth_boundary_vertex(P, T, NB, VT, IN, FM, VIS, stamp, STAR, BW,
                                                PL, PLOK, verts[i], n_random, seed, FIXED,
-                                               qfloor, vmax, floor2)
+                                               qfloor, vmax, floor2, vfree)
         if kind != NOT_MOVABLE:
             COUNTS[2] += 1
         if g > 0.0:
