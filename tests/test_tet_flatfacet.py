@@ -124,7 +124,7 @@ def test_frame_incircle_matches_brute_force_and_the_true_circle():
         d2 = float(np.sum((P[d] - cc) ** 2))
         if abs(d2 - r2) > 1e-9 * max(r2, 1.0):
             assert got == (d2 < r2)
-            if K.in_circle_proj(P, K.normal_axis(P, a, b, c), a, b, c, d) != (d2 < r2):
+            if K.in_circle_f(P, np.zeros((0, 10)), K.normal_axis(P, a, b, c), a, b, c, d) != (d2 < r2):
                 disagree_axis += 1
     # the axis projection of a tilted plane is an ellipse test: it is wrong on some
     assert disagree_axis > 0

@@ -427,31 +427,6 @@ def orient_proj(P, ax, a, b, c):
 
 
 @njit(refcount=False)
-def in_circle_proj(P, ax, a, b, c, d):
-    """d strictly inside the circle through a, b, c (any orientation), projected along
-    axis ax (exact)."""
-    i = 1 if ax == 0 else 0
-    j = 1 if ax == 2 else 2
-    o = orient2d(P[a, i], P[a, j], P[b, i], P[b, j], P[c, i], P[c, j])
-    s = incircle(P[a, i], P[a, j], P[b, i], P[b, j], P[c, i], P[c, j], P[d, i], P[d, j])
-    return (o > 0.0 and s > 0.0) or (o < 0.0 and s < 0.0)
-
-
-@njit(refcount=False)
-def in_triangle_proj(P, ax, a, b, c, d):
-    """d strictly inside triangle (a, b, c) projected along axis ax (exact)."""
-    o = orient_proj(P, ax, a, b, c)
-    if o == 0.0:
-        return False
-    o1 = orient_proj(P, ax, a, b, d)
-    o2 = orient_proj(P, ax, b, c, d)
-    o3 = orient_proj(P, ax, c, a, d)
-    if o > 0.0:
-        return o1 > 0.0 and o2 > 0.0 and o3 > 0.0
-    return o1 < 0.0 and o2 < 0.0 and o3 < 0.0
-
-
-@njit(refcount=False)
 def facet_ax(FR, m, P, a, b, c):
     """How the 2D cavity of facet m is decided, for its subface (a, b, c): 3 + m (the
     facet's own frame, B.FR) if the facet has one, else the axis of the subface's
@@ -473,30 +448,34 @@ def frame_uv(P, FR, m, a):
     return u, v
 
 
+@njit(refcount=False, inline="always")
+def view_uv(P, FR, ax, a):
+    """Coordinates of vertex a in the 2D view ax of facet_ax: for ax < 3 the projection
+    along axis ax (the floats themselves), else the frame of facet ax - 3 (frame_uv)."""
+    if ax < 3:
+        i = 1 if ax == 0 else 0
+        j = 1 if ax == 2 else 2
+        return P[a, i], P[a, j]
+    return frame_uv(P, FR, ax - 3, a)
+
+
 @njit(refcount=False)
 def orient_f(P, FR, ax, a, b, c):
-    """Exact orient2d of a, b, c in the 2D view ax of facet_ax (an axis projection for
-    ax < 3, else the frame of facet ax - 3)."""
-    if ax < 3:
-        return orient_proj(P, ax, a, b, c)
-    m = ax - 3
-    au, av = frame_uv(P, FR, m, a)
-    bu, bv = frame_uv(P, FR, m, b)
-    cu, cv = frame_uv(P, FR, m, c)
+    """Exact orient2d of a, b, c in the 2D view ax (view_uv)."""
+    au, av = view_uv(P, FR, ax, a)
+    bu, bv = view_uv(P, FR, ax, b)
+    cu, cv = view_uv(P, FR, ax, c)
     return orient2d(au, av, bu, bv, cu, cv)
 
 
 @njit(refcount=False)
 def in_circle_f(P, FR, ax, a, b, c, d):
     """d strictly inside the circle through a, b, c (any orientation) in the 2D view ax
-    (facet_ax; exact)."""
-    if ax < 3:
-        return in_circle_proj(P, ax, a, b, c, d)
-    m = ax - 3
-    au, av = frame_uv(P, FR, m, a)
-    bu, bv = frame_uv(P, FR, m, b)
-    cu, cv = frame_uv(P, FR, m, c)
-    du, dv = frame_uv(P, FR, m, d)
+    (view_uv; exact)."""
+    au, av = view_uv(P, FR, ax, a)
+    bu, bv = view_uv(P, FR, ax, b)
+    cu, cv = view_uv(P, FR, ax, c)
+    du, dv = view_uv(P, FR, ax, d)
     o = orient2d(au, av, bu, bv, cu, cv)
     s = incircle(au, av, bu, bv, cu, cv, du, dv)
     return (o > 0.0 and s > 0.0) or (o < 0.0 and s < 0.0)
@@ -504,9 +483,7 @@ def in_circle_f(P, FR, ax, a, b, c, d):
 
 @njit(refcount=False)
 def in_triangle_f(P, FR, ax, a, b, c, d):
-    """d strictly inside triangle (a, b, c) in the 2D view ax (facet_ax; exact)."""
-    if ax < 3:
-        return in_triangle_proj(P, ax, a, b, c, d)
+    """d strictly inside triangle (a, b, c) in the 2D view ax (view_uv; exact)."""
     o = orient_f(P, FR, ax, a, b, c)
     if o == 0.0:
         return False
